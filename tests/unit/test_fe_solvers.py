@@ -81,3 +81,27 @@ def test_memory_lean_path_is_chosen_when_the_factor_does_not_fit():
     # and the shapes are eigenvectors: relative residual of K phi = lam M phi
     r = K @ phi_lean[:, 6:] - (M @ phi_lean[:, 6:]) * lam_lean[6:]
     assert np.max(np.linalg.norm(r, axis=0) / np.linalg.norm(K @ phi_lean[:, 6:], axis=0)) < 1e-5
+
+
+def test_single_precision_solve_near_an_eigenvalue_switches_to_gmres_refinement():
+    """A shift 1e-5 from an eigenvalue (cond ≈ 1.6e9): one single-precision solve has a
+    relative error far above 1/2, so plain refinement cannot contract; GMRES-based refinement
+    (Carson & Higham 2018) must still reach the double-precision answer.  Reference: SciPy's
+    SuperLU in double precision."""
+    import scipy.sparse.linalg as spla
+
+    n = 2000
+    lam10 = 2.0 - 2.0 * np.cos(10 * np.pi / (n + 1))  # 10th eigenvalue of tridiag(-1, 2, -1)
+    A = (_laplacian(n, 0.0) - lam10 * (1 + 1e-5) * sp.identity(n)).tocsr()
+    b = np.random.default_rng(0).standard_normal(n)
+    reference = spla.spsolve(A.tocsc(), b)
+    with factorize(A, "pardiso-single", positive_definite=False) as f:
+        one_step = f._solve_raw(b)
+        assert np.linalg.norm(one_step - reference) / np.linalg.norm(reference) > 0.5
+        x = f.solve(b)
+        assert f.krylov_refinement
+    # backward error at the solver's target, and forward error within cond·eps64 ≈ 3.5e-7,
+    # the accuracy any backward-stable double-precision solve (the reference too) can have
+    backward = np.linalg.norm(A @ x - b) / (abs(A).sum(axis=1).max() * np.linalg.norm(x))
+    assert backward < 1e-12
+    np.testing.assert_allclose(x, reference, rtol=0, atol=1e-6 * np.abs(reference).max())

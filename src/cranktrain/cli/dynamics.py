@@ -10,11 +10,12 @@ from cranktrain.cli.common import add_engine_argument, add_quiet_argument
 def register(sub):
     p = sub.add_parser(
         "dynamics",
-        help="flexible crankshaft with rigid rods and pistons: steady state or time domain",
+        help="flexible crankshaft with rigid or flexible rods and pistons: steady state or time domain",
         description=(
             "Rigid-flexible multibody analysis of ENGINE at one constant crank speed: the reduced "
             "(Craig-Bampton) crankshaft in its rotating frame, rigid rods and pistons driven by the "
-            "crankpins (push or pull rods), main bearings rigid, spring-damper or Ocvirk films, "
+            "crankpins (push or pull rods; --flexible-rod or --rod-rbody: reduced flexible rods), "
+            "main bearings rigid, spring-damper or Ocvirk films, "
             "gas pressure from the engine file; or, with --drive load, a flywheel inertia and a "
             "load torque instead of the constant speed (time domain). "
             "--method steady solves the periodic steady state by harmonic balance; --method time "
@@ -126,6 +127,39 @@ def register(sub):
         help="without --rbody: element size in mm of the crankshaft mesh built and cached (default 12; "
         "the engine file's finer mesh needs more than 6 GiB to reduce, use `cranktrain reduce`)",
     )
+    p.add_argument(
+        "--rod-rbody",
+        metavar="FILE",
+        help="flexible connecting rods: reduced rod file (.rbody.h5) with interfaces big_end and "
+        "small_end (bore centres, eye axes along z), used for every piston; its bore distance "
+        "must equal the engine file's rod_length",
+    )
+    p.add_argument(
+        "--flexible-rod",
+        action="store_true",
+        help="flexible connecting rods built from the engine file (rod_length, [crankshaft] "
+        "pin_diameter as big-end bore, [materials.rod]), meshed, reduced and cached "
+        "(or [dynamics] flexible_rod = true)",
+    )
+    p.add_argument(
+        "--rod-small-end-bore",
+        metavar="LENGTH",
+        help='--flexible-rod: small-end bore diameter, e.g. "19 mm" (default 0.45 x the big-end bore)',
+    )
+    p.add_argument(
+        "--rod-mesh-size",
+        type=float,
+        metavar="MM",
+        help="--flexible-rod: element size in mm of the rod mesh (default 6, or [dynamics] "
+        "rod_mesh_size)",
+    )
+    p.add_argument(
+        "--rod-modes",
+        type=int,
+        metavar="N",
+        help="--flexible-rod: fixed-interface modes of the reduced rod (default 6, or "
+        "[dynamics] rod_modes)",
+    )
     p.add_argument("--no-stress", action="store_true", help="skip stress recovery")
     p.add_argument(
         "-o", "--output", metavar="FILE", default="dyn.nc", help="result file .nc (default dyn.nc)"
@@ -195,6 +229,79 @@ def _reduced_body(args, engine, say):
     return body
 
 
+def _flexible_rods(args, engine, model, say):
+    """One FlexibleRod per slider of `model` (or None without a flexible-rod option)."""
+    from cranktrain.dynamics.multibody.flexible_rod import rod_from_reduced
+    from cranktrain.errors import EngineSpecError
+    from cranktrain.flex.reduction.rbody_file import read_reduced_body, write_reduced_body
+    from cranktrain.spec.dynamics import DynamicsSpec
+
+    spec = engine.section("dynamics") or DynamicsSpec()
+    if args.rod_rbody and args.flexible_rod:
+        raise EngineSpecError("give --rod-rbody FILE or --flexible-rod, not both")
+    if args.rod_rbody:
+        rod = rod_from_reduced(read_reduced_body(args.rod_rbody))
+        return [rod] * len(model.cylinders)
+    if not (args.flexible_rod or spec.flexible_rod):
+        return None
+    from pathlib import Path
+
+    from cranktrain.dynamics.multibody.engine_model import engine_rod_geometry
+    from cranktrain.dynamics.multibody.flexible_rod import reduce_rod_mesh
+    from cranktrain.geometry.connecting_rod import mesh_connecting_rod
+    from cranktrain.units import parse_quantity
+
+    if args.rod_mesh_size is not None and args.rod_mesh_size <= 0:
+        raise EngineSpecError(f"--rod-mesh-size must be positive, got {args.rod_mesh_size}")
+    if args.rod_modes is not None and args.rod_modes < 0:
+        raise EngineSpecError(f"--rod-modes must be >= 0, got {args.rod_modes}")
+    size = spec.rod_mesh_size if args.rod_mesh_size is None else args.rod_mesh_size * 1e-3
+    n_modes = spec.rod_modes if args.rod_modes is None else args.rod_modes
+    small = (
+        parse_quantity(args.rod_small_end_bore, "length", "--rod-small-end-bore")
+        if args.rod_small_end_bore
+        else spec.rod_small_end_bore
+    )
+    mat = engine.materials.get("rod")
+    if mat is None or mat.youngs_modulus is None or mat.poisson_ratio is None:
+        raise EngineSpecError(
+            f"{engine.name}: --flexible-rod needs [materials.rod] with density, youngs_modulus "
+            "and poisson_ratio"
+        )
+    built: dict = {}
+    rods = []
+    for cyl in engine.cylinders:
+        for pst in cyl.pistons:
+            g = engine_rod_geometry(engine, pst, small)
+            key = tuple(sorted(g.dimensions().items()))
+            if key not in built:
+                tag = "-".join(f"{v * 1e3:.3f}" for _, v in key)
+                cache = Path(".cranktrain-cache") / (
+                    f"rod-{engine.source_hash[:12]}-{tag}-{size * 1e3:g}mm-{n_modes}m.rbody.h5"
+                )
+                if cache.exists():
+                    say(f"reduced rod from cache {cache}")
+                    rb = read_reduced_body(cache)
+                else:
+                    say("meshing and reducing the connecting rod (cached for the next run) ...")
+                    mesh = mesh_connecting_rod(g, size)
+                    refs = {"big_end": (0.0, 0.0, 0.0), "small_end": (g.length, 0.0, 0.0)}
+                    rb = reduce_rod_mesh(
+                        mesh,
+                        mat.youngs_modulus,
+                        mat.poisson_ratio,
+                        mat.density,
+                        n_modes=n_modes,
+                        damping_ratio=0.02,
+                        references=refs,
+                    )
+                    cache.parent.mkdir(exist_ok=True)
+                    write_reduced_body(rb, cache)
+                built[key] = rod_from_reduced(rb)
+            rods.append(built[key])
+    return rods
+
+
 def run(args) -> int:
     import sys
     import time
@@ -240,6 +347,11 @@ def run(args) -> int:
         journal_radius=settings["journal_radius"],
         drive=drive,
     )
+    rods = _flexible_rods(args, engine, model, say)
+    if rods is not None:
+        from cranktrain.dynamics.multibody.engine_model import with_flexible_rods
+
+        model = with_flexible_rods(model, rods)
     film = settings["bearings"] == "ocvirk"
     period = engine.cycle_angle / omega
     t0 = time.perf_counter()
@@ -313,6 +425,7 @@ def run(args) -> int:
     if not args.no_stress and body.stress_modes is not None:
         from cranktrain.dynamics.multibody.stress_recovery import stress_dataset
 
+        q = q[:, : body.n]  # crankshaft coordinates (flexible rods follow them)
         st = stress_dataset(body, q, ds["crank_angle"].values)
         ds = ds.merge(st)
         ds.attrs["hot_spot_node"] = st.attrs["hot_spot_node"]

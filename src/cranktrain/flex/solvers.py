@@ -160,6 +160,7 @@ class PardisoFactor:
         # machine), same solve time
         ip[36] = -80 if (self.mtype == REAL_SPD and precision == "double") else 0
         self.refinement_steps = 0  # steps used by the last single-precision solve
+        self.krylov_refinement = False  # ... and whether it needed GMRES corrections
         # set before the call: a failed phase still leaves PARDISO memory for free() to release
         self._analysed, self._factored = True, False
         self._call(
@@ -225,27 +226,52 @@ class PardisoFactor:
             raise ValueError(f"right-hand side has {b.shape[0]} rows, matrix has {self.n}")
         if self.precision == "double":
             return self._solve_raw(b)
+        if self._norm_a is None:
+            self._norm_a = float(abs(self._full).sum(axis=1).max())  # ‖A‖∞
         x = np.zeros_like(b)
         r = b.copy()
         norm_b = np.linalg.norm(b, axis=0)
-        if self._norm_a is None:
-            self._norm_a = float(abs(self._full).sum(axis=1).max())  # ‖A‖∞
-        previous = np.inf
+        previous, krylov = np.inf, self.krylov_refinement  # once needed, keep GMRES
         for step in range(1, self.refinement + 1):
-            x += self._solve_raw(r)
+            x += self._gmres_correction(r) if krylov else self._solve_raw(r)
             r = b - self._full @ x
             # normwise backward error: the residual is only known to ~eps64 ‖A‖ ‖x‖
             scale = self._norm_a * np.linalg.norm(x, axis=0) + norm_b
             error = float(np.max(np.linalg.norm(r, axis=0) / np.where(scale > 0, scale, 1.0)))
             if error <= self.tolerance or (error <= 1e-9 and error > 0.5 * previous):
                 self.refinement_steps = step  # converged, or stagnant at round-off
+                self.krylov_refinement = krylov
                 return x
+            # plain refinement contracts by ~ cond(A) eps32 per step; when that is not
+            # below 1/2 (a shift close to an eigenvalue), correct with GMRES instead
+            krylov = krylov or error > 0.5 * previous
             previous = error
         raise SolverError(
             f"single-precision solve did not reach backward error "
             f"{self.tolerance:g} in {self.refinement} refinement steps "
             "(raise the shift or use the double-precision factor)"
         )
+
+    def _gmres_correction(self, r: np.ndarray) -> np.ndarray:
+        """Correction ``d ≈ A⁻¹ r`` by GMRES preconditioned with the single-precision factor,
+        to a relative residual of 1e-6 (GMRES-based iterative refinement, Carson & Higham,
+        SIAM J. Sci. Comput. 40 (2018) A817): converges where plain refinement stalls,
+        because the preconditioned operator is the identity plus a few outlying eigenvalues
+        from the modes near the shift."""
+        precond = spla.LinearOperator((self.n, self.n), matvec=self._solve_raw, dtype=np.float64)
+        columns = r.reshape(self.n, -1)
+        d = np.empty_like(columns)
+        for j in range(columns.shape[1]):
+            d[:, j], _ = spla.gmres(
+                self._full,
+                columns[:, j],
+                rtol=1e-6,
+                atol=0.0,
+                restart=30,
+                maxiter=3,
+                M=precond,
+            )
+        return d.reshape(r.shape)
 
     def _solve_raw(self, b: np.ndarray) -> np.ndarray:
         nrhs = 1 if b.ndim == 1 else b.shape[1]

@@ -14,6 +14,10 @@
     bearing_width = "20 mm"           # ocvirk: a value or one per journal
     oil_viscosity = "0.01 Pa s"       # ocvirk: a value or one per journal
     journal_radius = "24 mm"          # ocvirk: default half the [crankshaft] journal diameter
+    flexible_rod = true               # reduced flexible rods built from the engine file
+    rod_small_end_bore = "19 mm"      # default 0.45 x the big-end bore ([crankshaft] pin_diameter)
+    rod_mesh_size = "6 mm"            # rod element size (default 6 mm)
+    rod_modes = 6                     # fixed-interface modes of the reduced rod (default 6)
 
 Command-line options of ``cranktrain dynamics`` override these values.
 """
@@ -44,6 +48,10 @@ class DynamicsSpec:
     bearing_width: float | tuple | None = None
     oil_viscosity: float | tuple | None = None
     journal_radius: float | tuple | None = None
+    flexible_rod: bool = False
+    rod_small_end_bore: float | None = None
+    rod_mesh_size: float = 6e-3
+    rod_modes: int = 6
 
 
 def _value_or_list(t: Table, key: str, kind: str):
@@ -68,6 +76,10 @@ def parse(table: Table, engine) -> DynamicsSpec:
         bearing_width=_value_or_list(table, "bearing_width", "length"),
         oil_viscosity=_value_or_list(table, "oil_viscosity", "viscosity"),
         journal_radius=_value_or_list(table, "journal_radius", "length"),
+        flexible_rod=table.boolean("flexible_rod", False),
+        rod_small_end_bore=table.quantity("rod_small_end_bore", "length", None, positive=True),
+        rod_mesh_size=table.quantity("rod_mesh_size", "length", 6e-3, positive=True),
+        rod_modes=table.integer("rod_modes", 6, minimum=0),
     )
     if spec.bearings == "ocvirk":
         missing = [

@@ -1,7 +1,8 @@
 """Rigid-flexible multibody dynamics of the crank train at constant speed or with a free rotation.
 
 Reduced flexible crankshaft in a frame turning with the crank (:mod:`.bodies`), rigid rods and
-pistons slaved to the crankpins (:mod:`.slider_crank`), main bearings (:mod:`.bearings`), the
+pistons slaved to the crankpins (:mod:`.slider_crank`) or reduced flexible rods in their chord
+frames (:mod:`.flexible_rod`), main bearings (:mod:`.bearings`), the
 model residual (:mod:`.model`), time integration (:mod:`.time_domain`; with flywheel inertia
 and load torque :mod:`.drive`), periodic steady state by
 harmonic balance (:mod:`.steady_state`), result datasets (:mod:`.outputs`) and dynamic stress
@@ -16,7 +17,17 @@ from cranktrain.dynamics.multibody.bodies import (
     rotating_frame_terms,
 )
 from cranktrain.dynamics.multibody.drive import DriveResult, LoadDrive, integrate_drive
-from cranktrain.dynamics.multibody.engine_model import crank_train_model, gas_force_function
+from cranktrain.dynamics.multibody.engine_model import (
+    crank_train_model,
+    gas_force_function,
+    with_flexible_rods,
+)
+from cranktrain.dynamics.multibody.flexible_rod import (
+    FlexibleRod,
+    reduce_rod_mesh,
+    rod_from_reduced,
+    rod_state,
+)
 from cranktrain.dynamics.multibody.model import CrankTrainModel, Cylinder
 from cranktrain.dynamics.multibody.outputs import dynamics_dataset
 from cranktrain.dynamics.multibody.slider_crank import SliderCrank, slider_state
@@ -29,6 +40,7 @@ __all__ = [
     "Cylinder",
     "DriveResult",
     "FlexibleBody",
+    "FlexibleRod",
     "LoadDrive",
     "OcvirkBearing",
     "RigidSupport",
@@ -45,9 +57,13 @@ __all__ = [
     "integrate",
     "integrate_drive",
     "periodic_steady_state",
+    "reduce_rod_mesh",
+    "rod_from_reduced",
+    "rod_state",
     "rotating_frame_terms",
     "slider_state",
     "stress_dataset",
     "stress_history",
     "von_mises",
+    "with_flexible_rods",
 ]

@@ -101,6 +101,7 @@ def spin_residual(model: CrankTrainModel, drive: LoadDrive, theta, omega, alpha,
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     alpha = np.atleast_1d(np.asarray(alpha, dtype=float))
     rows, tau = model.residual_at(theta, omega, alpha, q, qd, qdd)
+    q, qd, qdd = q[:, : b.n], qd[:, : b.n], qdd[:, : b.n]  # crankshaft (rods follow it)
     Gq = q @ b.gyroscopic.T
     J = b.spin_inertia + 2 * q @ b.centrifugal_load + np.einsum("ti,ij,tj->t", q, b.centrifugal, q)
     spin = np.einsum("ti,ti->t", b.spin_momentum + 0.5 * Gq, qdd)

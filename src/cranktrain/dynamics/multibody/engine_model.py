@@ -186,3 +186,44 @@ def crank_train_model(
         free_end=free_end if free_end in body.reference_names else None,
         gravity=gravity,
     )
+
+
+def with_flexible_rods(model: CrankTrainModel, rods) -> CrankTrainModel:
+    """The model with reduced flexible rods (:class:`~.flexible_rod.FlexibleRod`).
+
+    Parameters
+    ----------
+    rods : FlexibleRod or sequence of (FlexibleRod or None)
+        One rod for every slider, or one per slider in ``model.cylinders`` order (None keeps
+        the rigid rod).  Each rod's chord must equal its slider's rod length; the slider still
+        gives the cylinder axis, pin offset, linkage, piston mass and area, the rod its own
+        mass and inertia.
+    """
+    import dataclasses
+
+    from cranktrain.dynamics.multibody.flexible_rod import FlexibleRod
+
+    if isinstance(rods, FlexibleRod):
+        rods = [rods] * len(model.cylinders)
+    rods = list(rods)
+    if len(rods) != len(model.cylinders):
+        raise SolverError(f"{len(rods)} flexible rods for {len(model.cylinders)} sliders")
+    cyls = tuple(dataclasses.replace(c, rod=r) for c, r in zip(model.cylinders, rods, strict=True))
+    return dataclasses.replace(model, cylinders=cyls, _cache={})
+
+
+def engine_rod_geometry(engine: Engine, piston, small_end_bore: float | None = None):
+    """:class:`~cranktrain.geometry.connecting_rod.ConnectingRodGeometry` of one piston's rod:
+    its length from the engine file, the big-end bore from the ``[crankshaft]`` pin diameter of
+    its throw, the small-end bore given [m] (default 0.45 x the big-end bore)."""
+    from cranktrain.errors import EngineSpecError
+    from cranktrain.geometry.connecting_rod import ConnectingRodGeometry
+
+    if engine.crankshaft is None:
+        raise EngineSpecError(
+            f"{engine.name}: a flexible rod built from the engine file needs the [crankshaft] "
+            "pin_diameter (big-end bore); give a reduced rod file instead"
+        )
+    bore = engine.crankshaft.throws[piston.throw - 1].diameter
+    small = 0.45 * bore if small_end_bore is None else small_end_bore
+    return ConnectingRodGeometry(piston.rod.length, bore, small)

@@ -28,7 +28,14 @@ equations of the floating-frame kinetic energy add the Euler term
 ``alpha (s + G q / 2)`` (``s = U^T M S X``, :mod:`.bodies`) to the elastic rows, and every
 pin, film and spring force uses the instantaneous speed and acceleration.
 
-Not modelled: axial rod forces and big-end moments (planar rods), flexible rods.
+Flexible connecting rods (:mod:`.flexible_rod`): a :class:`Cylinder` with a ``rod``
+(:class:`~.flexible_rod.FlexibleRod`, a reduced body in its chord frame) adds the rod's
+coordinates after the crankshaft's, ``q = [q_crank, x_rod_1, ...]``.  The rod's rigid motion
+stays the slider-crank kinematics (chord length ``L + u``), its rows are the floating-frame
+equations with the slider constraint eliminated exactly, and the crankpin force is the
+big-end interface reaction.  Rigid rods (``rod=None``, the default) are unchanged.
+
+Not modelled: axial rod forces and big-end moments (planar rods).
 """
 
 from __future__ import annotations
@@ -40,6 +47,12 @@ import numpy as np
 
 from cranktrain.dynamics.multibody.bearings import OcvirkBearing, RigidSupport, SpringDamperBearing
 from cranktrain.dynamics.multibody.bodies import FlexibleBody
+from cranktrain.dynamics.multibody.flexible_rod import (
+    FlexibleRod,
+    check_rod_slider,
+    rod_energy,
+    rod_state,
+)
 from cranktrain.dynamics.multibody.slider_crank import SliderCrank, slider_energy, slider_state
 from cranktrain.errors import SolverError
 
@@ -49,12 +62,19 @@ _S = np.array([[0.0, -1.0], [1.0, 0.0]])
 @dataclass(frozen=True, eq=False)
 class Cylinder:
     """A rod and piston on the crankpin reference point ``pin``; ``gas_force(theta)`` [N]
-    (vectorised, positive pushing the piston down) for crank angle theta [rad]."""
+    (vectorised, positive pushing the piston down) for crank angle theta [rad].
+
+    ``rod``: a reduced flexible rod (:class:`~.flexible_rod.FlexibleRod`); its chord must equal
+    ``slider.rod_length`` and it replaces the slider's rigid-rod mass, CG and inertia (the
+    slider still gives the cylinder axis, pin offset, linkage, piston mass and area).  None:
+    the rigid rod of ``slider``.
+    """
 
     slider: SliderCrank
     pin: str
     gas_force: Callable[[np.ndarray], np.ndarray] | None = None
     name: str = ""
+    rod: FlexibleRod | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,6 +108,26 @@ class CrankTrainModel:
     def __post_init__(self) -> None:
         b = self.body
         n = b.n
+        rods, n_total = [], n
+        for cyl in self.cylinders:
+            if cyl.rod is None:
+                rods.append(None)
+                continue
+            check_rod_slider(cyl.rod, cyl.slider, cyl.name or cyl.pin)
+            rods.append(np.arange(n_total, n_total + cyl.rod.n))
+            n_total += cyl.rod.n
+
+        def pad(a):
+            """Crankshaft vectors, rows (k, n) or square (n, n) matrices to all coordinates."""
+            a = np.asarray(a, dtype=float)
+            if a.ndim == 2 and a.shape == (n, n):
+                out = np.zeros((n_total, n_total))
+                out[:n, :n] = a
+                return out
+            out = np.zeros((*a.shape[:-1], n_total))
+            out[..., :n] = a
+            return out
+
         fixed = []
         kb = np.zeros((n, n))
         kbw = np.zeros((n, n))  # coefficient of omega in the bearing stiffness
@@ -111,10 +151,10 @@ class CrankTrainModel:
                 cb += br.radial_damping * (np.outer(bx, bx) + np.outer(by, by))
                 cb += br.axial_damping * np.outer(bz, bz)
                 kbw += br.radial_damping * (np.outer(by, bx) - np.outer(bx, by))
-                springs.append((br, np.stack([bx, by])))
+                springs.append((br, pad(np.stack([bx, by]))))
             elif isinstance(br, OcvirkBearing):
                 kb += br.axial_stiffness * np.outer(bz, bz)
-                self._cache["film"].append((br, np.stack([bx, by])))
+                self._cache["film"].append((br, pad(np.stack([bx, by]))))
             else:
                 raise SolverError(f"unknown bearing type {type(br).__name__}")
         k = b.dof_index(self.drive, "rz")
@@ -123,21 +163,28 @@ class CrankTrainModel:
         fixed.append(k)
         fixed = np.unique(fixed)
         w = self.omega
+        knorm = pad(b.stiffness + kb)
+        for cyl, idx in zip(self.cylinders, rods, strict=True):
+            if idx is not None:
+                knorm[np.ix_(idx, idx)] = cyl.rod.stiffness
         self._cache.update(
+            n=n_total,
+            rods=rods,
+            Knorm=knorm,
             fixed=fixed,
-            free=np.setdiff1d(np.arange(n), fixed),
-            M=b.mass,
-            C=b.damping + w * b.gyroscopic + cb,
-            K=b.stiffness - w * w * b.centrifugal + kb + w * kbw,
+            free=np.setdiff1d(np.arange(n_total), fixed),
+            M=pad(b.mass),
+            C=pad(b.damping + w * b.gyroscopic + cb),
+            K=pad(b.stiffness - w * w * b.centrifugal + kb + w * kbw),
             Kb=kb + w * kbw,
             Kb0=kb,
             Kbw=kbw,
             Cb=cb,
             springs=springs,
-            f=w * w * b.centrifugal_load,
+            f=pad(w * w * b.centrifugal_load),
             pins=[
                 (
-                    np.stack([b.dof(c.pin, "ux"), b.dof(c.pin, "uy")]),
+                    pad(np.stack([b.dof(c.pin, "ux"), b.dof(c.pin, "uy")])),
                     b.reference_positions[b.reference(c.pin), :2].copy(),
                 )
                 for c in self.cylinders
@@ -145,6 +192,19 @@ class CrankTrainModel:
         )
 
     # ------------------------------------------------------------------ basics
+    @property
+    def n(self) -> int:
+        """Number of coordinates: the crankshaft's, then each flexible rod's."""
+        return self._cache["n"]
+
+    @property
+    def has_flexible_rods(self) -> bool:
+        return any(c.rod is not None for c in self.cylinders)
+
+    def rod_coordinates(self, k: int) -> np.ndarray | None:
+        """Indices of cylinder k's flexible-rod coordinates in the full vector (None: rigid)."""
+        return self._cache["rods"][k]
+
     @property
     def free(self) -> np.ndarray:
         """Indices of the unknown coordinates."""
@@ -165,7 +225,7 @@ class CrankTrainModel:
     def expand(self, q_free: np.ndarray) -> np.ndarray:
         """Full coordinate array (..., n) from free ones (..., n_free), zeros at held DOFs."""
         q_free = np.asarray(q_free, dtype=float)
-        out = np.zeros((*q_free.shape[:-1], self.body.n))
+        out = np.zeros((*q_free.shape[:-1], self.n))
         out[..., self.free] = q_free
         return out
 
@@ -189,6 +249,18 @@ class CrankTrainModel:
         a = np.einsum("tij,tj->ti", R, arel)
         return p, v, a
 
+    def cylinder_state(self, k: int, p, v, a, q, qd, qdd, gas, gravity: float = 0.0):
+        """Rod and piston state of cylinder k for crankpin (p, v, a) in block axes (N, 2):
+        :class:`~.slider_crank.SliderState` (rigid rod) or :class:`~.flexible_rod.RodState`
+        (its ``rows`` are the rod's equations at the coordinates ``rod_coordinates(k)``)."""
+        cyl = self.cylinders[k]
+        if cyl.rod is None:
+            return slider_state(cyl.slider, p, v, a, gas, gravity)
+        i = self._cache["rods"][k]
+        return rod_state(
+            cyl.rod, cyl.slider, p, v, a, q[..., i], qd[..., i], qdd[..., i], gas, gravity
+        )
+
     def _gas(self, cyl: Cylinder, theta: np.ndarray) -> np.ndarray:
         if cyl.gas_force is None:
             return np.zeros_like(theta)
@@ -200,7 +272,9 @@ class CrankTrainModel:
         g_block = np.array([0.0, -self.gravity])
         g_body = np.einsum("tji,j->ti", R, g_block)  # R^T g
         g3 = np.concatenate([g_body, np.zeros((len(R), 1))], axis=1)
-        return g3 @ self.body.translation.T
+        out = np.zeros((len(R), self.n))
+        out[:, : self.body.n] = g3 @ self.body.translation.T
+        return out
 
     def _film(self, R, q, qd, omega=None, torque: bool = False):
         """Generalized film forces (N, n); with ``torque`` also their moment about the crank
@@ -231,9 +305,11 @@ class CrankTrainModel:
         r = r - self._gravity_load(R)
         for k, cyl in enumerate(self.cylinders):
             p, v, a = self._pin_kinematics(k, R, q, qd, qdd)
-            st = slider_state(cyl.slider, p, v, a, self._gas(cyl, theta), self.gravity)
+            st = self.cylinder_state(k, p, v, a, q, qd, qdd, self._gas(cyl, theta), self.gravity)
             f_rot = np.einsum("tji,tj->ti", R, st.force)
             r = r - f_rot @ c["pins"][k][0]
+            if cyl.rod is not None:
+                r[:, c["rods"][k]] += st.rows
         if c["film"]:
             r = r - self._film(R, q, qd)
         return r
@@ -259,15 +335,22 @@ class CrankTrainModel:
         c, b = self._cache, self.body
         w, al = omega[:, None], alpha[:, None]
         R = self._rot(theta)
-        r = qdd @ c["M"].T + qd @ (b.damping + c["Cb"]).T + w * (qd @ b.gyroscopic.T)
-        r = r + q @ (b.stiffness + c["Kb0"]).T + w * (q @ c["Kbw"].T)
-        r = r - w * w * (q @ b.centrifugal.T + b.centrifugal_load)
-        r = r + al * (b.spin_momentum + 0.5 * q @ b.gyroscopic.T)
+        nb = b.n
+        qb, qdb, qddb = q[:, :nb], qd[:, :nb], qdd[:, :nb]
+        rb = qddb @ b.mass.T + qdb @ (b.damping + c["Cb"]).T + w * (qdb @ b.gyroscopic.T)
+        rb = rb + qb @ (b.stiffness + c["Kb0"]).T + w * (qb @ c["Kbw"].T)
+        rb = rb - w * w * (qb @ b.centrifugal.T + b.centrifugal_load)
+        rb = rb + al * (b.spin_momentum + 0.5 * qb @ b.gyroscopic.T)
+        r = np.zeros((len(theta), self.n))
+        r[:, :nb] = rb
         tau = np.zeros(len(theta))
         for k, cyl in enumerate(self.cylinders):
             p, v, a = self._pin_kinematics(k, R, q, qd, qdd, omega, alpha)
-            F = slider_state(cyl.slider, p, v, a, self._gas(cyl, theta), 0.0).force
+            st = self.cylinder_state(k, p, v, a, q, qd, qdd, self._gas(cyl, theta), 0.0)
+            F = st.force
             r = r - np.einsum("tji,tj->ti", R, F) @ c["pins"][k][0]
+            if cyl.rod is not None:
+                r[:, c["rods"][k]] += st.rows
             tau += p[:, 0] * F[:, 1] - p[:, 1] * F[:, 0]
         for br, B in c["springs"]:
             u, ud = q @ B.T, qd @ B.T
@@ -298,8 +381,11 @@ class CrankTrainModel:
         parts = []
         for k, cyl in enumerate(self.cylinders):
             B, X = c["pins"][k]
-            p, v, a = self._pin_kinematics(k, R, q, qd, qdd)
             gas = self._gas(cyl, theta)
+            if cyl.rod is not None:
+                parts.append(self._rod_parts(k, R, q, qd, qdd, gas, step))
+                continue
+            p, v, a = self._pin_kinematics(k, R, q, qd, qdd)
             hp = step * max(np.linalg.norm(X), 1e-3)
             hv = hp * max(w, 1.0)
             # one vectorised call: unperturbed, then ±p_x, ±p_y, ±v_x, ±v_y
@@ -318,13 +404,58 @@ class CrankTrainModel:
             parts.append((B, dM, dC, dK))
         return (c["M"], c["C"], c["K"]), parts
 
+    def _rod_parts(self, k, R, q, qd, qdd, gas, step):
+        """``(B, dM, dC, dK)`` of a flexible-rod cylinder: local coordinates ``z`` = crankpin
+        displacement (turning frame, 2) then the rod's; central differences of the local
+        contribution in one vectorised call (exact in the accelerations, where it is affine)."""
+        c = self._cache
+        cyl = self.cylinders[k]
+        rod = cyl.rod
+        Bp, X = c["pins"][k]
+        idx = c["rods"][k]
+        sel = np.zeros((idx.size, self.n))
+        sel[np.arange(idx.size), idx] = 1.0
+        B = np.vstack([Bp, sel])
+        m = B.shape[0]
+        w = self.omega
+        z, zd, zdd = q @ B.T, qd @ B.T, qdd @ B.T
+        h = np.empty(m)
+        h[:2] = step * max(np.linalg.norm(X), 1e-3)
+        h[2:] = step * rod.length / rod.coordinate_scale
+        hv = h * max(w, 1.0)
+        ha = hv * max(w, 1.0)
+        P = 1 + 6 * m
+        Z, ZD, ZDD = (np.broadcast_to(y, (P, *y.shape)).copy() for y in (z, zd, zdd))
+        for j in range(m):
+            Z[1 + 2 * j, :, j] += h[j]
+            Z[2 + 2 * j, :, j] -= h[j]
+            ZD[1 + 2 * m + 2 * j, :, j] += hv[j]
+            ZD[2 + 2 * m + 2 * j, :, j] -= hv[j]
+            ZDD[1 + 4 * m + 2 * j, :, j] += ha[j]
+            ZDD[2 + 4 * m + 2 * j, :, j] -= ha[j]
+        pr = X + Z[..., :2]
+        p = np.einsum("tij,ptj->pti", R, pr)
+        v = np.einsum("tij,ptj->pti", R, ZD[..., :2] + w * pr @ _S.T)
+        arel = ZDD[..., :2] + 2 * w * ZD[..., :2] @ _S.T - w * w * pr
+        a = np.einsum("tij,ptj->pti", R, arel)
+        st = rod_state(
+            rod, cyl.slider, p, v, a, Z[..., 2:], ZD[..., 2:], ZDD[..., 2:], gas, self.gravity
+        )
+        g = np.concatenate([-np.einsum("tji,ptj->pti", R, st.force), st.rows], axis=-1)
+
+        def diff(first, hs):
+            cols = [(g[first + 2 * j] - g[first + 1 + 2 * j]) / (2 * hs[j]) for j in range(m)]
+            return np.stack(cols, axis=-1)  # (N, m rows, m cols)
+
+        return B, diff(1 + 4 * m, ha), diff(1 + 2 * m, hv), diff(1, h)
+
     def linearisation(self, t, q, qd, qdd, step: float = 1e-7):
         """Dense tangent matrices of the full residual: dr/dq̈, dr/dq̇, dr/dq, each (N, n, n)
         (see :meth:`linear_parts`; film-bearing derivatives by central differences)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         q, qd, qdd = (np.atleast_2d(a) for a in (q, qd, qdd))
         c = self._cache
-        N, n = len(t), self.body.n
+        N, n = len(t), self.n
         w = self.omega
         (M0, C0, K0), parts = self.linear_parts(t, q, qd, qdd, step)
         Me = np.broadcast_to(M0, (N, n, n)).copy()
@@ -354,7 +485,7 @@ class CrankTrainModel:
         with velocities and accelerations of the *rigid* motion only (q̇ = q̈ = 0)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         f = self.free
-        q = np.zeros((len(t), self.body.n))
+        q = np.zeros((len(t), self.n))
         z = np.zeros_like(q)
         for _ in range(iterations):
             r = self.residual(t, q, z, z)[:, f]
@@ -394,7 +525,7 @@ class CrankTrainModel:
         h = dt if dt is not None else 1e-3 * self.period
         ts = np.array([t0 - h, t0, t0 + h])
         qs = held.expand(held.quasi_static(ts))
-        z = np.zeros(b.n)
+        z = np.zeros(self.n)
         r = held.residual([t0], qs[1], z, z)[0]
         R0 = self._rot(np.array([self.theta(t0)]))[0]
         films = []
@@ -438,17 +569,22 @@ class CrankTrainModel:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         q, qd = np.atleast_2d(q), np.atleast_2d(qd)
         b, w = self.body, self.omega
-        e = 0.5 * np.einsum("ti,ij,tj->t", qd, b.mass, qd)
+        qb, qdb = q[:, : b.n], qd[:, : b.n]
+        e = 0.5 * np.einsum("ti,ij,tj->t", qdb, b.mass, qdb)
         e += 0.5 * np.einsum(
-            "ti,ij,tj->t", q, b.stiffness + self._cache["Kb"] - w * w * b.centrifugal, q
+            "ti,ij,tj->t", qb, b.stiffness + self._cache["Kb"] - w * w * b.centrifugal, qb
         )
-        e -= w * w * q @ b.centrifugal_load
+        e -= w * w * qb @ b.centrifugal_load
         R = self._rot(self.theta(t))
         z = np.zeros_like(q)
         for k, cyl in enumerate(self.cylinders):
             p, v, a = self._pin_kinematics(k, R, q, qd, z)
-            st = slider_state(cyl.slider, p, v, a, 0.0, self.gravity)
-            e += slider_energy(cyl.slider, st, p, v, self.gravity)
+            st = self.cylinder_state(k, p, v, a, q, qd, z, 0.0, self.gravity)
+            if cyl.rod is None:
+                e += slider_energy(cyl.slider, st, p, v, self.gravity)
+            else:
+                i = self._cache["rods"][k]
+                e += rod_energy(cyl.rod, cyl.slider, st, v, q[:, i], qd[:, i], self.gravity)
         return e
 
     def rod_torque(self, t, q, qd, qdd) -> np.ndarray:
@@ -460,7 +596,8 @@ class CrankTrainModel:
         tau = np.zeros(len(t))
         for k, cyl in enumerate(self.cylinders):
             p, v, a = self._pin_kinematics(k, R, q, qd, qdd)
-            F = slider_state(cyl.slider, p, v, a, self._gas(cyl, theta), self.gravity).force
+            gas = self._gas(cyl, theta)
+            F = self.cylinder_state(k, p, v, a, q, qd, qdd, gas, self.gravity).force
             tau += p[:, 0] * F[:, 1] - p[:, 1] * F[:, 0]
         return tau
 

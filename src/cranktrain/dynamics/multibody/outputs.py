@@ -17,7 +17,6 @@ import xarray as xr
 
 from cranktrain.dynamics.multibody.bearings import OcvirkBearing, RigidSupport, SpringDamperBearing
 from cranktrain.dynamics.multibody.model import _S, CrankTrainModel
-from cranktrain.dynamics.multibody.slider_crank import slider_state
 
 _ATTRS = {
     "crank_angle": ("deg", "crank angle of throw 1 from +y in the direction of rotation"),
@@ -67,6 +66,14 @@ _ATTRS = {
         "torque of the crankshaft on the flywheel/load, positive in the direction of rotation",
     ),
     "speed": ("rad/s", "crank speed (flywheel)"),
+    "rod_stretch": (
+        "m",
+        "flexible rod: change of the big-end to small-end centre distance, positive lengthening",
+    ),
+    "rod_coordinates": (
+        "1",
+        "flexible rod coordinates: stretch [m], eye rotations [rad], modes (zero-padded)",
+    ),
     "angular_acceleration": ("rad/s^2", "crank angular acceleration (flywheel)"),
 }
 
@@ -113,6 +120,7 @@ def dynamics_dataset(
     n_cyl = len(model.cylinders)
     F = np.empty((n_cyl, len(t), 2))
     rod_axial = np.empty((n_cyl, len(t)))
+    stretch = np.empty((n_cyl, len(t)))
     pos = np.empty((n_cyl, len(t)))
     pos_rigid = np.empty((n_cyl, len(t)))
     radial = np.empty((n_cyl, len(t)))
@@ -121,10 +129,12 @@ def dynamics_dataset(
     for k, cyl in enumerate(model.cylinders):
         gas = model._gas(cyl, theta)
         p, v, a = model._pin_kinematics(k, R, q, qd, qdd, wa, aa)
-        st = slider_state(cyl.slider, p, v, a, gas, model.gravity)
+        st = model.cylinder_state(k, p, v, a, q, qd, qdd, gas, model.gravity)
         p0, v0, a0 = model._pin_kinematics(k, R, z, z, z, wa, aa)
-        st0 = slider_state(cyl.slider, p0, v0, a0, gas, model.gravity)
+        st0 = model.cylinder_state(k, p0, v0, a0, z, z, z, gas, model.gravity)
         F[k] = st.force
+        idx = model.rod_coordinates(k)
+        stretch[k] = 0.0 if idx is None else q[:, idx[0]]
         s_tdc = cyl.slider.dead_centre_position(float(np.linalg.norm(model._cache["pins"][k][1])))
         pos[k] = s_tdc - st.piston_position
         pos_rigid[k] = s_tdc - st0.piston_position
@@ -142,10 +152,11 @@ def dynamics_dataset(
         )  # force on crankpin pushes away from small end
     names, fx_rot = [], []
     ox, oy = [], []
+    qb, qdb = q[:, : body.n], qd[:, : body.n]  # crankshaft coordinates
     for br in model.bearings:
         bx, by = body.dof(br.reference, "ux"), body.dof(br.reference, "uy")
-        u = np.stack([q @ bx, q @ by], -1)
-        ud = np.stack([qd @ bx, qd @ by], -1)
+        u = np.stack([qb @ bx, qb @ by], -1)
+        ud = np.stack([qdb @ bx, qdb @ by], -1)
         if isinstance(br, RigidSupport):
             # the residual row of a held DOF is the constraint force on the crankshaft
             f_on_bearing = -np.stack(
@@ -177,11 +188,17 @@ def dynamics_dataset(
         :, kd
     ]  # the row is the drive's torque on the crankshaft; the crank exerts minus that
     twist = (
-        q @ body.dof(model.free_end, "rz") - q @ body.dof(model.drive, "rz")
+        qb @ body.dof(model.free_end, "rz") - qb @ body.dof(model.drive, "rz")
         if model.free_end
         else None
     )
     cycle_deg = np.degrees(theta)
+    n_rod = max([c.rod.n for c in model.cylinders if c.rod is not None], default=0)
+    rod_coords = np.zeros((n_cyl, len(t), n_rod))
+    for k in range(n_cyl):
+        idx = model.rod_coordinates(k)
+        if idx is not None:
+            rod_coords[k, :, : idx.size] = q[:, idx]
     coords = {
         "crank_angle": ("crank_angle", cycle_deg, _a("crank_angle")),
         "time": ("crank_angle", t, _a("time")),
@@ -209,11 +226,23 @@ def dynamics_dataset(
             "coordinate",
             np.array(body.coordinate_names or [f"q{i}" for i in range(body.n)]),
         ),
+        "rod_coordinate": (
+            "rod_coordinate",
+            np.arange(rod_coords.shape[-1]),
+            {
+                "units": "1",
+                "long_name": "flexible-rod coordinate number (stretch, eye rotations, modes)",
+            },
+        ),
     }
     ca = ("cylinder", "crank_angle")
     ba = ("bearing", "crank_angle")
     data = {
-        "elastic_coordinates": (("crank_angle", "coordinate"), q, _a("elastic_coordinates")),
+        "elastic_coordinates": (
+            ("crank_angle", "coordinate"),
+            q[:, : body.n],
+            _a("elastic_coordinates"),
+        ),
         "crankpin_force_x": (ca, F[..., 0], _a("crankpin_force_x")),
         "crankpin_force_y": (ca, F[..., 1], _a("crankpin_force_y")),
         "crankpin_force_radial": (ca, radial, _a("crankpin_force_radial")),
@@ -230,6 +259,13 @@ def dynamics_dataset(
         "piston_elastic_displacement": (ca, pos - pos_rigid, _a("piston_elastic_displacement")),
         "flywheel_torque": (("crank_angle",), torque, _a("flywheel_torque")),
     }
+    if model.has_flexible_rods:
+        data["rod_stretch"] = (ca, stretch, _a("rod_stretch"))
+        data["rod_coordinates"] = (
+            ("cylinder", "crank_angle", "rod_coordinate"),
+            rod_coords,
+            _a("rod_coordinates"),
+        )
     if free_speed:
         data["speed"] = (("crank_angle",), wa, _a("speed"))
         data["angular_acceleration"] = (("crank_angle",), aa, _a("angular_acceleration"))

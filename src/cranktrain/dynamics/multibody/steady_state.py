@@ -208,7 +208,7 @@ def _resample(Q: np.ndarray, N: int) -> np.ndarray:
 def _change(model, Qa, Qb) -> float:
     """max_t ||Qa - Qb||_K / max_t ||Qb||_K in the (held) stiffness norm."""
     f = model.free
-    K = model.body.stiffness[np.ix_(f, f)] + model._cache["Kb"][np.ix_(f, f)]
+    K = model._cache["Knorm"][np.ix_(f, f)]
     d = Qa - Qb
     num = np.sqrt(np.max(np.abs(np.einsum("ti,ij,tj->t", d, K, d))))
     den = np.sqrt(np.max(np.abs(np.einsum("ti,ij,tj->t", Qb, K, Qb))))

@@ -84,7 +84,11 @@ def _point_residual(model: CrankTrainModel, q: np.ndarray, qd: np.ndarray):
         return model.residual([t], full(q), full(qd), full(qdd))[0, f]
 
     c = model._cache
-    if c.get("film") or type(model).residual is not CrankTrainModel.residual:
+    if (
+        c.get("film")
+        or model.has_flexible_rods
+        or type(model).residual is not CrankTrainModel.residual
+    ):
         return general
     w = float(model.omega)
     ix = np.ix_(f, f)
