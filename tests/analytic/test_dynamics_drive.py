@@ -164,3 +164,59 @@ def test_speed_dependent_load_law():
     assert d.torque(np.array([0.0, 300.0, -300.0])) == pytest.approx([10.0, 28.0, -8.0])
     with pytest.raises(SolverError):
         LoadDrive(-1.0)
+
+
+def _piston_group_potential(model, theta, gravity):
+    """Weight potential of each cylinder's rod and piston [J], closed-form slider-crank
+    geometry of a vertical bore without pin offset: piston pin at height
+    ``p_y + sqrt(L² - p_x²)``, rod centre of gravity at ``p_y + (c/L) sqrt(L² - p_x²)``,
+    with the crankpin ``p = R(θ) X_pin`` (rigid crank)."""
+    V = np.zeros(theta.size)
+    for cyl in model.cylinders:
+        s = cyl.slider
+        assert s.pin_offset == 0.0 and s.axis_angle == 0.0
+        X = model.body.reference_positions[model.body.reference(cyl.pin), :2]
+        px = np.cos(theta) * X[0] - np.sin(theta) * X[1]
+        py = np.sin(theta) * X[0] + np.cos(theta) * X[1]
+        h = np.sqrt(s.rod_length**2 - px**2)
+        V += gravity * (s.piston_mass * (py + h) + s.rod_mass * (py + s.rod_cg / s.rod_length * h))
+    return V
+
+
+def test_free_rotation_under_gravity_conserves_energy(engine, stiff_body):
+    """No gas, no load torque, no damping, weight 20 g: one piston group makes the crank
+    train a pendulum whose speed swings by ~8 %; kinetic plus weight potential energy,
+    ``½ J(θ) ω² + V(θ)``, must stay constant (closed-form geometry; J(θ) from the slider
+    kinetic energy).  The crankshaft's own weight torque is checked on a body whose first
+    moment is moved off the axis: a physical pendulum, ``½ J ω² + g (R(θ) m c)_y``."""
+    from cranktrain.dynamics.multibody.drive import LoadDrive, integrate_drive
+    from cranktrain.dynamics.multibody.engine_model import crank_train_model
+
+    g = 20 * 9.81
+    # at 25 rad/s the stiffened body's deflections are ~1e-9 m: a 1e-9 Newton tolerance on
+    # them is below round-off of the residual; 1e-7 still leaves the energy error O(h²)
+    NEWTON = 1e-7
+    body = dataclasses.replace(stiff_body, damping=0 * stiff_body.damping)
+    full = crank_train_model(engine, body, 25.0, gas=False)
+    one = dataclasses.replace(full, cylinders=full.cylinders[:1], gravity=g, _cache={})
+    res = integrate_drive(one, LoadDrive(FLYWHEEL, 0.0), 0.4, 2e-4, omega0=25.0, newton_tol=NEWTON)
+    J = body.spin_inertia + FLYWHEEL + _slider_inertia(one, res.angle)
+    c = body.first_moment
+    V = _piston_group_potential(one, res.angle, g)
+    V += g * (np.sin(res.angle) * c[0] + np.cos(res.angle) * c[1])
+    E = 0.5 * J * res.speed**2 + V
+    swing = np.ptp(res.speed) / res.speed.mean()
+    assert swing > 0.05 and res.angle[-1] > 2 * np.pi  # the weight matters, a full turn
+    # measured 1.6e-6 of the kinetic energy (O(h²)); without the rod-group weight 5e-2
+    assert np.ptp(E) < 1e-4 * E.mean()
+
+    kinetic = 0.5 * (body.spin_inertia + FLYWHEEL) * 25.0**2
+    offset = np.array([0.16 * kinetic / (2 * g), 0.0, 0.0])  # m e [kg m]: a 16 % energy swing
+    rotor = dataclasses.replace(body, first_moment=offset)
+    alone = dataclasses.replace(full, body=rotor, cylinders=(), gravity=g, _cache={})
+    res = integrate_drive(
+        alone, LoadDrive(FLYWHEEL, 0.0), 0.4, 2e-4, omega0=25.0, newton_tol=NEWTON
+    )
+    E = 0.5 * (rotor.spin_inertia + FLYWHEEL) * res.speed**2 + g * offset[0] * np.sin(res.angle)
+    assert np.ptp(res.speed) / res.speed.mean() > 0.05
+    assert np.ptp(E) < 1e-4 * E.mean()

@@ -29,6 +29,24 @@ def _body(rbody_path: str):
 
 
 @functools.lru_cache(maxsize=2)
+def _patches(rbody_path: str):
+    """Node coordinates [m] and (name, kind, node coordinates) of every interface spider patch."""
+    from cranktrain.flex.reduction.rbody_file import read_reduced_body
+
+    rb = read_reduced_body(rbody_path)
+    return rb.nodes, tuple((i.name, i.kind, rb.nodes[i.nodes]) for i in rb.interfaces)
+
+
+def nearest_patch(rbody_path: str, node: int) -> tuple[str, str, float]:
+    """The interface spider patch nearest to mesh `node`: name, spider kind and the distance
+    [m] from the node to the patch's nearest node (0 on the patch)."""
+    nodes, patches = _patches(rbody_path)
+    d = [float(np.min(np.linalg.norm(x - nodes[node], axis=1))) for *_, x in patches]
+    k = int(np.argmin(d))
+    return patches[k][0], patches[k][1], d[k]
+
+
+@functools.lru_cache(maxsize=2)
 def _engine(engine_path: str):
     from cranktrain.spec import load_engine
 
@@ -61,8 +79,15 @@ def fatigue_criterion(engine):
 def speed_durability(
     speed: float, *, engine_path: str, rbody_path: str, harmonics: int, n_angles: int
 ) -> xr.Dataset:
-    """Steady state, fillet stresses and safety factors at one speed [rad/s]."""
+    """Steady state, fillet stresses and safety factors at one speed [rad/s].
+
+    Besides the safety factors the result says whether the speed sits on a resonance
+    (:func:`cranktrain.durability.resonance.resonance_check`: ``resonance_*`` variables) and
+    which interface spider patch the critical node is next to (``critical_patch*``); an
+    undamped resonance also raises a :class:`~cranktrain.durability.resonance.ResonanceWarning`.
+    """
     from cranktrain.durability.critical_plane import from_fe_order, von_mises
+    from cranktrain.durability.resonance import resonance_check, warn_if_undamped_resonance
     from cranktrain.durability.safety import assess_nodes
     from cranktrain.dynamics.multibody.engine_model import crank_train_model
     from cranktrain.dynamics.multibody.steady_state import periodic_steady_state
@@ -80,6 +105,9 @@ def speed_durability(
     res = assess_nodes(stress, fatigue_criterion(engine), method="signed-von-mises", nodes=nodes)
     sf = res["safety_factor"].values
     k = int(np.argmin(sf))
+    rc = resonance_check(model, ss, engine.cycle_angle)
+    warn_if_undamped_resonance(rc, speed)
+    patch, patch_kind, patch_distance = nearest_patch(rbody_path, int(nodes[k]))
     angle = np.degrees(engine.cycle_angle) * np.arange(n_angles) / n_angles
     return xr.Dataset(
         {
@@ -123,6 +151,40 @@ def speed_durability(
                 ss.harmonics,
                 {"units": "1", "long_name": "harmonics of the steady-state solution"},
             ),
+            "critical_patch": (
+                (),
+                patch,
+                {"long_name": "interface spider patch nearest to the critical node"},
+            ),
+            "critical_patch_kind": ((), patch_kind, {"long_name": "its spider kind"}),
+            "critical_patch_distance": (
+                (),
+                patch_distance,
+                {"units": "m", "long_name": "distance of the critical node from that patch"},
+            ),
+            **_resonance_variables(rc),
         },
         coords={"crank_angle": ("crank_angle", angle, {"units": "deg"}), "fillet_node": nodes},
     )
+
+
+def _resonance_variables(rc) -> dict:
+    """The :class:`~cranktrain.durability.resonance.ResonanceCheck` as scalar variables."""
+    spec = {
+        "order": ("1", "engine order checked: most amplified strong harmonic, else dominant one"),
+        "share": ("1", "its share of the alternating strain energy"),
+        "natural_frequency": ("Hz", "natural frequency of the mode carrying it"),
+        "frequency_ratio": ("1", "harmonic frequency / natural frequency"),
+        "damping_ratio": ("1", "modal damping ratio of that mode"),
+        "amplification": ("1", "single-degree-of-freedom dynamic amplification"),
+    }
+    out = {
+        f"resonance_{name}": ((), float(getattr(rc, name)), {"units": u, "long_name": text})
+        for name, (u, text) in spec.items()
+    }
+    out["resonant"] = (
+        (),
+        rc.resonant,
+        {"long_name": "the response is dominated by a resonance (resonance_check)"},
+    )
+    return out

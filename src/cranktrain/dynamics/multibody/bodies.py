@@ -57,6 +57,9 @@ class FlexibleBody:
         Uᵀ M S X [kg m] (energy bookkeeping only).
     spin_inertia : float
         Xᵀ M P X, polar moment of inertia of the undeformed body about z [kg m²].
+    first_moment : (3,) or None
+        Eᵀ M X = m c, mass times the undeformed centre of gravity [kg m] (weight torque of a
+        freely rotating crankshaft); None if unknown.
     reference_names : tuple of str
         Names of the interface reference points (``journal_1``, ``pin_2``, ``flywheel`` ...).
     reference_positions : (k, 3)
@@ -89,6 +92,7 @@ class FlexibleBody:
     stress_modes: np.ndarray | None = None
     stress_nodes: np.ndarray | None = None
     metadata: dict = field(default_factory=dict)
+    first_moment: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -173,6 +177,7 @@ def rotating_frame_terms(shapes: np.ndarray, mass: sp.spmatrix, coordinates: np.
         "translation": MU.T @ E,
         "spin_momentum": MU.T @ SX,
         "spin_inertia": float(PX @ (mass @ PX)),
+        "first_moment": E.T @ (mass @ X),
     }
 
 
@@ -245,4 +250,5 @@ def body_from_reduced(reduced) -> FlexibleBody:
         stress_modes=reduced.stress_modes,
         stress_nodes=reduced.stress_node_ids,
         metadata={"youngs_modulus": reduced.youngs_modulus, "poisson_ratio": reduced.poisson_ratio},
+        first_moment=np.asarray(inv.first_moment, dtype=float).copy(),
     )

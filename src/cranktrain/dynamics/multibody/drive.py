@@ -132,7 +132,7 @@ def integrate_drive(
     ----------
     model : CrankTrainModel
         Its ``omega`` is only used for the initial state (quasi-static deflection at the
-        initial speed); gravity must be 0.
+        initial speed).
     drive : LoadDrive
     theta0, omega0 : float
         Initial flywheel angle [rad] and speed [rad/s] (default ``model.omega``).
@@ -144,8 +144,6 @@ def integrate_drive(
     """
     if step <= 0 or duration <= 0:
         raise SolverError("duration and step must be positive")
-    if model.gravity:
-        raise SolverError("a free crank rotation with gravity is not modelled; set gravity 0")
     w0 = model.omega if omega0 is None else float(omega0)
     f = model.free
     nf = f.size

@@ -330,9 +330,11 @@ class CrankTrainModel:
             np.atleast_1d(np.asarray(a, dtype=float)) for a in (theta, omega, alpha)
         )
         q, qd, qdd = (np.atleast_2d(a) for a in (q, qd, qdd))
-        if self.gravity:
-            raise SolverError("a free crank rotation with gravity is not modelled; set gravity 0")
         c, b = self._cache, self.body
+        if self.gravity and b.first_moment is None:
+            raise SolverError(
+                "gravity with a free crank rotation needs the body's first moment of mass"
+            )
         w, al = omega[:, None], alpha[:, None]
         R = self._rot(theta)
         nb = b.n
@@ -344,9 +346,16 @@ class CrankTrainModel:
         r = np.zeros((len(theta), self.n))
         r[:, :nb] = rb
         tau = np.zeros(len(theta))
+        if self.gravity:
+            r = r - self._gravity_load(R)
+            # weight moment on the crankshaft about the axis, (x F_y - y F_x) summed over its
+            # mass: -g (R (m c + Eᵀ M U q))_x with gravity along block -y
+            moment = b.first_moment[None, :2] + qb @ b.translation[:, :2]
+            tau -= self.gravity * np.einsum("tj,tj->t", R[:, 0, :], moment)
         for k, cyl in enumerate(self.cylinders):
             p, v, a = self._pin_kinematics(k, R, q, qd, qdd, omega, alpha)
-            st = self.cylinder_state(k, p, v, a, q, qd, qdd, self._gas(cyl, theta), 0.0)
+            gas = self._gas(cyl, theta)
+            st = self.cylinder_state(k, p, v, a, q, qd, qdd, gas, self.gravity)
             F = st.force
             r = r - np.einsum("tji,tj->ti", R, F) @ c["pins"][k][0]
             if cyl.rod is not None:
