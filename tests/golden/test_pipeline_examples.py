@@ -64,6 +64,9 @@ def test_three_cylinder_results(three_cylinder_run):
         np.all(np.isfinite(dur["min_safety_factor"])) and float(dur["min_safety_factor"].min()) > 0
     )
     assert np.any(np.isclose(dur["speed"].values, 3800 * math.pi / 30))
+    # the resonance check ran at every speed, and the resonant mode carries the engine file's
+    # default 2 % modal damping (free-free; about half of it on a held mode), never zero
+    assert "resonant" in dur and np.all(dur["resonance_damping_ratio"].values > 0.002)
     dyn = xr.load_dataset(out / "dynamics.nc")
     # flexible steady state at rated speed: mean flywheel torque close to the rigid mean torque
     assert float(dyn["flywheel_torque"].mean()) == pytest.approx(

@@ -64,11 +64,16 @@ def test_engine_file_reduction_table():
     assert g.reduction.spider_map == {"default": "average"}
     g = _with_reduction('\n[crankshaft.reduction.spider]\njournal = "average"\npin_2 = "average"\n')
     assert g.reduction.spider_map == {"default": "rigid", "journal": "average", "pin_2": "average"}
+    assert _with_reduction("").reduction.damping == 0.02
+    assert _with_reduction("\n[crankshaft.reduction]\ndamping = 0\n").reduction.damping == 0.0
     for text, words in [
         ('\n[crankshaft.reduction]\nspider = "stiff"\n', "crankshaft.reduction.spider"),
         ('\n[crankshaft.reduction.spider]\nweb = "rigid"\n', "crankshaft.reduction.spider.web"),
         ('\n[crankshaft.reduction.spider]\npin = "glued"\n', "crankshaft.reduction.spider.pin"),
         ('\n[crankshaft.reduction]\nspiders = "rigid"\n', "crankshaft.reduction.spiders: unknown"),
+        ("\n[crankshaft.reduction]\ndamping = 2\n", "crankshaft.reduction.damping"),
+        ("\n[crankshaft.reduction]\ndamping = -0.01\n", "crankshaft.reduction.damping"),
+        ('\n[crankshaft.reduction]\ndamping = "lots"\n', "crankshaft.reduction.damping"),
     ]:
         with pytest.raises(EngineSpecError, match=words):
             _with_reduction(text)

@@ -75,7 +75,7 @@ def register(sub):
         "--damping",
         type=float,
         metavar="RATIO",
-        help="modal damping ratio of every elastic mode, e.g. 0.02 (default: none)",
+        help="modal damping ratio of every elastic mode, e.g. 0.02 (default: the engine file's [crankshaft.reduction] damping, 0.02 unless given; 0 for none)",
     )
     p.add_argument(
         "--rayleigh",
@@ -177,10 +177,13 @@ def run(args) -> int:
     )
     K, M = assemble(mesh, material.youngs_modulus, material.poisson_ratio, material.density)
     say(f"assembled {K.shape[0]} DOF ({time.perf_counter() - t0:.1f} s)")
+    ratio = args.damping
+    if ratio is None and not args.rayleigh and geometry is not None:
+        ratio = geometry.reduction.damping  # the engine file's [crankshaft.reduction] damping
     damping = None
-    if args.damping is not None or args.rayleigh:
+    if ratio or args.rayleigh:
         alpha, beta = args.rayleigh or (0.0, 0.0)
-        damping = ModalDamping(ratio=args.damping, mass_factor=alpha, stiffness_factor=beta)
+        damping = ModalDamping(ratio=ratio, mass_factor=alpha, stiffness_factor=beta)
     fillet_sets = {k: v for k, v in mesh.node_sets.items() if k.startswith("fillet")}
     body = reduce_body(
         mesh.nodes,

@@ -149,7 +149,7 @@ def solve_modes(
         crankshaft, 30 modes: 1e-10 took 78 solves, 1e-8 took 62 with the frequencies equal
         to 8e-12; the default 1e-9 lies between.
     memory_limit : float, optional
-        Memory [bytes] the factor may use in ``auto`` mode (default: 80 % of the memory
+        Memory [bytes] the factor may use in ``auto`` mode (default: 95 % of the memory
         available now).
 
     Returns

@@ -123,8 +123,19 @@ def section_durability(ctx) -> Section | None:
     rpm = ds["speed_rpm"].values
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     ax.plot(rpm, ds["min_safety_factor"].values, marker="o")
+    resonant = ds["resonant"].values.astype(bool) if "resonant" in ds else np.zeros(rpm.size, bool)
+    if resonant.any():
+        ax.plot(
+            rpm[resonant],
+            ds["min_safety_factor"].values[resonant],
+            "rs",
+            mfc="none",
+            ms=10,
+            label="resonant (one mode dominates)",
+        )
     if e.criteria.min_safety_factor:
         ax.axhline(e.criteria.min_safety_factor, color="k", ls="--", lw=1, label="required")
+    if e.criteria.min_safety_factor or resonant.any():
         ax.legend()
     ax.set_xlabel("speed [rpm]")
     ax.set_ylabel("minimum safety factor [-]")
@@ -140,13 +151,15 @@ def section_durability(ctx) -> Section | None:
     ax2.grid(alpha=0.3)
     ax2.set_title(f"Critical node {int(ds['critical_node'][k])} at {rpm[k]:.0f} rpm")
     rows = tuple(
-        (f"{r:.0f}", f"{float(sf):.3f}", str(int(n)), str(int(h)))
-        for r, sf, n, h in zip(
-            rpm,
-            ds["min_safety_factor"].values,
-            ds["critical_node"].values,
-            ds["harmonics"].values,
-            strict=True,
+        (f"{r:.0f}", f"{float(sf):.3f}", str(int(n)), str(int(h)), _resonance_text(ds, i))
+        for i, (r, sf, n, h) in enumerate(
+            zip(
+                rpm,
+                ds["min_safety_factor"].values,
+                ds["critical_node"].values,
+                ds["harmonics"].values,
+                strict=True,
+            )
         )
     )
     para = [
@@ -171,8 +184,25 @@ def section_durability(ctx) -> Section | None:
     return Section(
         "Durability over speed",
         para,
-        [Table(("speed [rpm]", "min safety factor", "critical node", "harmonics"), rows)],
+        [
+            Table(
+                ("speed [rpm]", "min safety factor", "critical node", "harmonics", "resonance"),
+                rows,
+            )
+        ],
         figs,
+    )
+
+
+def _resonance_text(ds, i: int) -> str:
+    """'order 9 on 602 Hz (A 25)' for a speed whose response one mode dominates, else ''."""
+    if "resonant" not in ds or not bool(ds["resonant"].values[i]):
+        return ""
+    one = ds.isel(speed=i)
+    return (
+        f"order {float(one['resonance_order']):g} on "
+        f"{float(one['resonance_natural_frequency']):.0f} Hz "
+        f"(ζ {float(one['resonance_damping_ratio']):.3f}, A {float(one['resonance_amplification']):.0f})"
     )
 
 

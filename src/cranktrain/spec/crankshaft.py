@@ -40,9 +40,10 @@ pistons, not from this section.
     fillet_size_factor = 0.25           # element size in fillets = factor x fillet radius
     curved = true                       # mid-edge nodes on the CAD surfaces
 
-    [crankshaft.reduction]              # defaults of `cranktrain reduce`
+    [crankshaft.reduction]              # the reduced crankshaft (run, dynamics, reduce)
     spider = "rigid"                    # every interface; or per kind / per interface:
     # spider = { default = "rigid", journal = "average", pin = "rigid", pin_2 = "average" }
+    damping = 0.02                      # modal damping ratio of the elastic modes
 
 Web numbering: webs are counted from the nose; a shared web counts once.  Each web extends
 from the main axis to the pin(s) it carries; the web before the first throw of a bay is

@@ -40,6 +40,10 @@ def check_spider_key(key: str, field: str) -> None:
         )
 
 
+#: Modal damping ratio of the reduced crankshaft when the engine file gives none.
+DEFAULT_DAMPING = 0.02
+
+
 @dataclass(frozen=True)
 class CrankshaftReductionOptions:
     """Reduction defaults of the engine file (``[crankshaft.reduction]``).
@@ -47,9 +51,16 @@ class CrankshaftReductionOptions:
     ``spider``: (key, kind) pairs; key ``default``, an interface type (``journal``, ``pin``,
     ``flange``, ``nose``) or one interface (``pin_2``); kind ``rigid`` (RBE2-like) or
     ``average`` (RBE3-like).  The most specific key wins: name, then type, then default.
+
+    ``damping``: modal damping ratio of every elastic free-free mode of the reduced body
+    (default 0.02, a typical structural value for a steel crankshaft).  Without damping a
+    sweep speed that lands on a resonance of the reduced body answers with an amplitude set
+    only by how close the speed grid falls to it (measured: minimum safety factor 0.41
+    undamped against 1.63 at 2 % on one draft run).
     """
 
     spider: tuple[tuple[str, str], ...] = (("default", "rigid"),)
+    damping: float = DEFAULT_DAMPING
 
     @property
     def spider_map(self) -> dict[str, str]:
@@ -63,6 +74,7 @@ def parse_reduction(t: Table) -> CrankshaftReductionOptions:
         t.table("spider")
     else:
         t.string("spider", "rigid", choices=SPIDER_KINDS)
+    damping = t.number("damping", DEFAULT_DAMPING, minimum=0.0, maximum=0.5)
     t.done()
     field = t.field("spider")
     items = {"default": raw} if isinstance(raw, str) else raw
@@ -80,4 +92,4 @@ def parse_reduction(t: Table) -> CrankshaftReductionOptions:
         pairs.append((key, kind))
     if "default" not in items:
         pairs.insert(0, ("default", "rigid"))
-    return CrankshaftReductionOptions(spider=tuple(pairs))
+    return CrankshaftReductionOptions(spider=tuple(pairs), damping=damping)

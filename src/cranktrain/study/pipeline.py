@@ -241,13 +241,6 @@ def stage_m53(ctx: RunContext) -> None:
     )
 
 
-#: Interface spiders of the pipeline's reduced crankshaft: rigid (RBE2-like) at journals and pins,
-#: as commercial MBD reductions do.  They stiffen the draft crankshaft's first modes by ~14 %
-#: (691 vs 606 Hz); averaging spiders keep the frequencies but, with the present bearing model,
-#: gave fillet safety factors that fall steeply above 3000 rpm -- not yet understood, see the notes.
-SPIDER = "rigid"
-
-
 def stage_crankshaft(ctx: RunContext) -> None:
     """Mesh, free-free modes and Craig-Bampton reduction of the ``[crankshaft]`` section."""
     e = ctx.engine
@@ -296,8 +289,14 @@ def stage_crankshaft(ctx: RunContext) -> None:
     ctx.objects["modes"] = modes_from_dataset(ds)
 
     from cranktrain.flex.reduction.body import reduce_body
+    from cranktrain.flex.reduction.craig_bampton import ModalDamping
     from cranktrain.flex.reduction.crankshaft_interfaces import crankshaft_interfaces
     from cranktrain.flex.reduction.rbody_file import read_reduced_body, write_reduced_body
+
+    # the engine file's [crankshaft.reduction]: spiders (rigid by default, as commercial MBD
+    # reductions use) and modal damping (a sweep over an undamped body answers at a resonance
+    # with whatever amplitude the speed grid happens to give; docs/reduced-body.md)
+    options = e.crankshaft.reduction
 
     def reduce():
         K, M = matrices()
@@ -306,9 +305,10 @@ def stage_crankshaft(ctx: RunContext) -> None:
             mesh.cells,
             K,
             M,
-            crankshaft_interfaces(mesh, SPIDER, e.crankshaft),
+            crankshaft_interfaces(mesh, options.spider_map, e.crankshaft),
             *material,
             n_modes=fid.n_modes,
+            damping=ModalDamping(ratio=options.damping) if options.damping else None,
             node_sets=dict(mesh.node_sets),
             stress_sets={k: v for k, v in mesh.node_sets.items() if k.startswith("fillet")},
             provenance={
@@ -329,7 +329,8 @@ def stage_crankshaft(ctx: RunContext) -> None:
         out_name="crankshaft.rbody.h5",
         depends=("mesh",),
         n_modes=fid.n_modes,
-        spider=SPIDER,
+        spider=sorted(options.spider_map.items()),
+        damping=options.damping,
     )
 
 
@@ -381,6 +382,7 @@ def stage_durability(ctx: RunContext) -> None:
     else:
         ds = run_sweep(task, speeds, folder, quiet=ctx.quiet)
     ds = ds.assign_coords(speed_rpm=("speed", ds["speed"].values * 30 / math.pi))
+    _warn_undamped_resonances(ds)
     ds.attrs.update(
         engine=e.name,
         survival_probability=e.criteria.survival_probability,
@@ -391,6 +393,26 @@ def stage_durability(ctx: RunContext) -> None:
     write_dataset(ds, out)
     ctx.results["durability"] = ds
     ctx.records.append(StageRecord("durability", time.perf_counter() - t0, todo == 0, out))
+
+
+def _warn_undamped_resonances(ds: xr.Dataset) -> None:
+    """One :class:`~cranktrain.durability.resonance.ResonanceWarning` for the speeds whose
+    response an undamped mode dominates (the workers' own warnings stay in the workers)."""
+    if "resonant" not in ds:
+        return
+    bad = ds["resonant"].values.astype(bool) & (ds["resonance_damping_ratio"].values < 1e-6)
+    if bad.any():
+        import warnings
+
+        from cranktrain.durability.resonance import ResonanceWarning
+
+        rpm = ", ".join(f"{r:.0f}" for r in ds["speed_rpm"].values[bad])
+        warnings.warn(
+            f"durability sweep: undamped resonance at {rpm} rpm; the safety factors there are "
+            "set by the speed grid, not by the engine; give [crankshaft.reduction] damping",
+            ResonanceWarning,
+            stacklevel=2,
+        )
 
 
 def _rated_dynamics(ctx: RunContext, rbody: str) -> xr.Dataset:
