@@ -105,3 +105,27 @@ def test_single_precision_solve_near_an_eigenvalue_switches_to_gmres_refinement(
     backward = np.linalg.norm(A @ x - b) / (abs(A).sum(axis=1).max() * np.linalg.norm(x))
     assert backward < 1e-12
     np.testing.assert_allclose(x, reference, rtol=0, atol=1e-6 * np.abs(reference).max())
+
+
+def test_mass_operator_uses_the_scalar_mass_only_when_it_is_exact():
+    """``M = M_s ⊗ I₃`` (node-major DOFs) is multiplied through ``M_s``; any other matrix is
+    returned as it is.  Reference: the sparse product ``M @ x``."""
+    import scipy.sparse.linalg as spla
+
+    from cranktrain.flex.solvers import mass_operator
+
+    rng = np.random.default_rng(3)
+    Ms = sp.random(50, 50, density=0.1, random_state=4) + sp.identity(50)
+    Ms = (Ms + Ms.T).tocsr()
+    M = sp.kron(Ms, sp.identity(3)).tocsr()
+    op = mass_operator(M)
+    assert isinstance(op, spla.LinearOperator)
+    x = rng.standard_normal((150, 4))
+    np.testing.assert_allclose(op @ x, M @ x, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(op @ x[:, 0], M @ x[:, 0], rtol=1e-14, atol=1e-14)
+    coupled = M.tolil()
+    coupled[0, 1] = coupled[1, 0] = 0.1  # couples two components: not separable
+    assert isinstance(mass_operator(coupled.tocsr()), sp.csr_matrix)
+    other = M.tolil()
+    other[1, 1] += 1.0  # y component differs from x
+    assert isinstance(mass_operator(other.tocsr()), sp.csr_matrix)

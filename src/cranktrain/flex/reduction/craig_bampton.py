@@ -39,6 +39,7 @@ from scipy.linalg import eigh
 
 from cranktrain.errors import SolverError
 from cranktrain.flex.reduction.interfaces import DOF_NAMES, Interface, SpiderSystem, spider_system
+from cranktrain.flex.solvers import mass_operator
 
 #: Number of rigid-body modes of a free 3-D body.
 N_RIGID = 6
@@ -298,6 +299,7 @@ def _fixed_interface_modes(factor, Kii, Mii, n_i, n_c, n_modes, cutoff, toleranc
         return factor.solve(b)[:n_i]
 
     op = spla.LinearOperator((n_i, n_i), matvec=apply, dtype=float)
+    mass_op = mass_operator(Mii)
     v0 = np.random.default_rng(12345).standard_normal(n_i)
     # n_i - n_c is the dimension of the constrained space
     limit = n_i - n_c - 1
@@ -312,7 +314,7 @@ def _fixed_interface_modes(factor, Kii, Mii, n_i, n_c, n_modes, cutoff, toleranc
         lam, vec = spla.eigsh(
             Kii,
             k=k,
-            M=Mii,
+            M=mass_op,
             sigma=0.0,
             OPinv=op,
             v0=v0,
@@ -324,7 +326,7 @@ def _fixed_interface_modes(factor, Kii, Mii, n_i, n_c, n_modes, cutoff, toleranc
         k = 12
         while True:
             k = min(k, limit)
-            lam, vec = spla.eigsh(Kii, k=k, M=Mii, sigma=0.0, OPinv=op, v0=v0, tol=tolerance)
+            lam, vec = spla.eigsh(Kii, k=k, M=mass_op, sigma=0.0, OPinv=op, v0=v0, tol=tolerance)
             if lam.max() > target or k == limit:
                 break
             k *= 2
