@@ -164,7 +164,7 @@ def main(argv=None) -> int:
         "--memory-limit",
         type=float,
         default=None,
-        help="memory the factor may use in auto mode [GB] (default: 95%% of the available memory)",
+        help="memory the factor may use in auto mode [GB] (default: the memory available then)",
     )
     ap.add_argument("--no-baseline", action="store_true", help="skip scikit-fem + SuperLU")
     ap.add_argument(

@@ -149,7 +149,7 @@ def solve_modes(
         crankshaft, 30 modes: 1e-10 took 78 solves, 1e-8 took 62 with the frequencies equal
         to 8e-12 (197k nodes: 1e-9 took 78 solves, 1e-8 62).
     memory_limit : float, optional
-        Memory [bytes] the factor may use in ``auto`` mode (default: 95 % of the memory
+        Memory [bytes] the factor may use in ``auto`` mode (default: all of the memory
         available now).
 
     Returns
@@ -175,8 +175,9 @@ def solve_modes(
         if sigma < 0:  # K - σM is SPD: size the Cholesky factor before computing it
             shifted = _shifted(K, M, sigma)
             factor = analyse(shifted)
-            # the Lanczos basis, the shapes and the shifted matrix live next to the factor
-            extra = 8.0 * n * (ncv + n_modes) + 12.0 * shifted.nnz
+            # the Lanczos basis and the shapes will live next to the factor (the matrices are
+            # already allocated, so the available memory read below has them taken off)
+            extra = 8.0 * n * (ncv + n_modes)
             choice = choose_solver(
                 n, "auto", factor_memory=factor.peak_memory + extra, memory_limit=memory_limit
             )

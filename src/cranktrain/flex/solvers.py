@@ -368,13 +368,14 @@ class SolverChoice:
 #: Above this many DOF the default switches to a single-precision factor (memory-lean path)
 #: when the factor's memory is not known in advance.
 SINGLE_PRECISION_DOFS = 1_200_000
-#: Share of the available memory that PARDISO's estimate of the double-precision factor plus
-#: the matrices and Lanczos vectors may take before ``auto`` falls back to the single-precision
-#: factor.  The estimate is close: at 1.67M DOF it said 19.8 GB, the run peaked at 20.2 GB.
-#: The single-precision factor is a last resort: its indefinite factorisation (shift above
-#: the rigid-body modes) had as many nonzeros (1.87e9 against 1.91e9) and took several times
-#: longer to compute and to apply, so it only halves the bytes.
-MEMORY_SHARE = 0.95
+#: Share of the memory available when the factor is about to be computed that PARDISO's
+#: estimate of the double-precision factor plus the Lanczos vectors may take before ``auto``
+#: falls back to the single-precision factor.  The estimate is an upper bound: at 1.67M DOF it
+#: said 17.0 GB while the factorisation and solves added 14.3 GB to the process (peak RSS
+#: 20.2 GB with K, M and K - σM).  The single-precision factor is a last resort: its
+#: indefinite factorisation (shift above the rigid-body modes) had as many nonzeros (1.87e9
+#: against 1.91e9) and took several times longer to compute and to apply.
+MEMORY_SHARE = 1.0
 
 
 def available_memory() -> int:
