@@ -164,8 +164,25 @@ def assemble(
     K = sp.bsr_matrix(
         (kdata.reshape(-1, 3, 3), pattern.cols, pattern.indptr), shape=(3 * n, 3 * n)
     ).tocsr()
-    Ms = sp.csr_matrix((mdata, pattern.cols, pattern.indptr), shape=(n, n))
-    M = sp.kron(Ms, sp.identity(3, format="csr"), format="csr")
+    M = _repeat_components(mdata, pattern.cols, pattern.indptr, n)
     K.sort_indices()
     M.sort_indices()
     return K, M
+
+
+def _repeat_components(data: np.ndarray, cols: np.ndarray, indptr: np.ndarray, n: int):
+    """``M_s ⊗ I₃`` as CSR (node-major DOFs) from the CSR arrays of the scalar matrix ``M_s``:
+    row ``3 i + a`` holds row ``i`` of ``M_s`` at columns ``3 j + a``.  Index arithmetic in
+    place of ``scipy.sparse.kron`` (measured at 131k nodes: 4.5 s for kron)."""
+    lengths = np.diff(indptr)
+    row = np.repeat(np.arange(n), lengths)
+    offset = np.arange(data.size) - indptr[row]
+    new_indptr = np.zeros(3 * n + 1, dtype=np.int64)
+    np.cumsum(np.repeat(lengths, 3), out=new_indptr[1:])
+    new_data = np.empty(3 * data.size)
+    new_cols = np.empty(3 * data.size, dtype=np.int64)
+    for a in range(3):
+        pos = 3 * indptr[row] + a * lengths[row] + offset
+        new_data[pos] = data
+        new_cols[pos] = 3 * cols + a
+    return sp.csr_matrix((new_data, new_cols, new_indptr), shape=(3 * n, 3 * n))
