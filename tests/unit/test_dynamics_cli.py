@@ -59,6 +59,24 @@ def test_steady_run_writes_labelled_results(rbody_file, tmp_path):
     assert list(vtu.glob("*.vtu"))
 
 
+def test_rigid_crankshaft_option_removes_the_elastic_twist(rbody_file, tmp_path):
+    """``--rigid-crankshaft`` stiffens the body 1e4 times: the free-end twist (all elastic)
+    scales with the compliance, to ~1e-4 of the flexible run's; the mean torque stays."""
+    from cranktrain.cli.main import main
+
+    runs = {}
+    for flag in ([], ["--rigid-crankshaft"]):
+        out = tmp_path / f"dyn{len(flag)}.nc"
+        args = ["dynamics", "three-cylinder", "--rbody", str(rbody_file), "--speed", "3800"]
+        args += ["-q", "--harmonics", "32", "--resolution", "2", "-o", str(out), *flag]
+        assert main(args) == 0
+        runs[bool(flag)] = xr.load_dataset(out)
+    twist = {k: float(np.ptp(ds["free_end_twist"].values)) for k, ds in runs.items()}
+    assert twist[True] < 1e-3 * twist[False]
+    torque = {k: float(ds["flywheel_torque"].mean()) for k, ds in runs.items()}
+    assert torque[True] == pytest.approx(torque[False], rel=0.02)
+
+
 def test_without_rbody_and_without_crankshaft_section_is_a_one_line_error(capsys, tmp_path):
     from cranktrain.cli.main import main
     from cranktrain.spec import example_path

@@ -6,6 +6,11 @@ from __future__ import annotations
 
 from cranktrain.cli.common import add_engine_argument, add_quiet_argument
 
+#: Stiffness factor of ``--rigid-crankshaft``: the limit in which the flexible model's bearing
+#: and pin forces equal the rigid crank train to < 0.1 % (tests/validation/test_dynamics_limits.py)
+#: while the elastic coordinates stay well conditioned.
+RIGID_FACTOR = 1e4
+
 
 def register(sub):
     p = sub.add_parser(
@@ -54,6 +59,12 @@ def register(sub):
     )
     p.add_argument(
         "--rbody", metavar="FILE", help="reduced-body file (.rbody.h5) from `cranktrain reduce`"
+    )
+    p.add_argument(
+        "--rigid-crankshaft",
+        action="store_true",
+        help="crankshaft as a rigid body: the reduced body stiffened 1e4 times (bearing and pin "
+        "forces then equal the rigid crank train to < 0.1 %%)",
     )
     p.add_argument(
         "--bearings",
@@ -333,6 +344,8 @@ def run(args) -> int:
         raise EngineSpecError("--drive load needs --method time (the speed fluctuates)")
     rb = _reduced_body(args, engine, say)
     body = body_from_reduced(rb)
+    if args.rigid_crankshaft:
+        body = body.stiffened(RIGID_FACTOR)
     drive = "flywheel" if "flywheel" in body.reference_names else "flange"
     model = crank_train_model(
         engine,
