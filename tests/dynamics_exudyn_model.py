@@ -115,6 +115,47 @@ def _split_rigid(body, reference: str, q: np.ndarray):
     return t, th, out
 
 
+def add_piston(mbs, ground, slider, small, small_v, m_small, ea, eb, gas_force, w):
+    """A rigid 2-D piston at the small end (position `small`, velocity `small_v`), pinned to the
+    rod's small-end marker `m_small`, sliding in the bore along `ea` (pin offset along `eb`),
+    loaded by ``gas_force(w t)`` [N] along ``-ea`` if given."""
+    import exudyn.itemInterface as eii
+
+    n_pst = mbs.AddNode(
+        eii.NodeRigidBody2D(referenceCoordinates=[*small, 0.0], initialVelocities=[*small_v, 0.0])
+    )
+    o_pst = mbs.AddObject(
+        eii.ObjectRigidBody2D(mass=slider.piston_mass, inertia=1e-4, nodeNumber=n_pst)
+    )
+    m_pst = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=o_pst, localPosition=[0, 0, 0]))
+    m_pst_rigid = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=o_pst, localPosition=[0, 0, 0]))
+    mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m_small, m_pst]))
+    m_bore = mbs.AddMarker(
+        eii.MarkerBodyRigid(bodyNumber=ground, localPosition=[*(slider.pin_offset * eb), 0])
+    )
+    mbs.AddObject(
+        eii.ObjectJointPrismatic2D(
+            markerNumbers=[m_bore, m_pst_rigid],
+            axisMarker0=[*ea, 0],
+            normalMarker1=[*eb, 0],
+            constrainRotation=True,
+        )
+    )
+    if gas_force is None:
+        return
+    ax, ay = float(ea[0]), float(ea[1])
+
+    def gas_load(mbs, t, load):
+        f = float(gas_force(w * t))
+        return [-f * ax, -f * ay, 0.0]
+
+    mbs.AddLoad(
+        eii.LoadForceVector(
+            markerNumber=m_pst, loadVector=[0, 0, 0], loadVectorUserFunction=gas_load
+        )
+    )
+
+
 def exudyn_crank_train(
     model,
     reduced,
@@ -321,40 +362,7 @@ def exudyn_crank_train(
             )
         )
         mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[marker(cyl.pin), m_big]))
-        n_pst = mbs.AddNode(
-            eii.NodeRigidBody2D(
-                referenceCoordinates=[*small, 0.0], initialVelocities=[*small_v, 0.0]
-            )
-        )
-        o_pst = mbs.AddObject(
-            eii.ObjectRigidBody2D(mass=sl.piston_mass, inertia=1e-4, nodeNumber=n_pst)
-        )
-        m_pst = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=o_pst, localPosition=[0, 0, 0]))
-        m_pst_rigid = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=o_pst, localPosition=[0, 0, 0]))
-        mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m_small, m_pst]))
-        m_bore = mbs.AddMarker(
-            eii.MarkerBodyRigid(bodyNumber=ground, localPosition=[*(sl.pin_offset * eb), 0])
-        )
-        mbs.AddObject(
-            eii.ObjectJointPrismatic2D(
-                markerNumbers=[m_bore, m_pst_rigid],
-                axisMarker0=[*ea, 0],
-                normalMarker1=[*eb, 0],
-                constrainRotation=True,
-            )
-        )
-        if cyl.gas_force is not None:
-            ax, ay = float(ea[0]), float(ea[1])
-
-            def gas_load(mbs, t, load, gas=cyl.gas_force, ax=ax, ay=ay):
-                f = float(gas(w * t))
-                return [-f * ax, -f * ay, 0.0]
-
-            mbs.AddLoad(
-                eii.LoadForceVector(
-                    markerNumber=m_pst, loadVector=[0, 0, 0], loadVectorUserFunction=gas_load
-                )
-            )
+        add_piston(mbs, ground, sl, small, small_v, m_small, ea, eb, cyl.gas_force, w)
 
     modal_sensor = mbs.AddSensor(
         eii.SensorNode(

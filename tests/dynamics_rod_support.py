@@ -82,19 +82,23 @@ def _traction_weights(mesh, nodes):
     return np.where(out > 0, out, 1e-9 * out.max())
 
 
+def rigid_slider_like(rod, slider):
+    """`slider` (piston, bore, axis, offset, linkage) with `rod`'s rigid equivalent as its rod."""
+    return rod.rigid_slider(
+        slider.piston_mass,
+        slider.area,
+        axis_angle=slider.axis_angle,
+        pin_offset=slider.pin_offset,
+        linkage_sign=slider.linkage_sign,
+    )
+
+
 def with_rods(model, rod, flexible: bool = True, cylinders=None):
     """The model with every cylinder's rod replaced by `rod`'s rigid equivalent (mass, CG,
     inertia) and, if `flexible`, by `rod` itself (cylinders: indices, default all)."""
     cyls = []
     for k, c in enumerate(model.cylinders):
-        s = c.slider
-        sl = rod.rigid_slider(
-            s.piston_mass,
-            s.area,
-            axis_angle=s.axis_angle,
-            pin_offset=s.pin_offset,
-            linkage_sign=s.linkage_sign,
-        )
+        sl = rigid_slider_like(rod, c.slider)
         use = flexible and (cylinders is None or k in cylinders)
         cyls.append(dataclasses.replace(c, slider=sl, rod=rod if use else None))
     return dataclasses.replace(model, cylinders=tuple(cyls), _cache={})

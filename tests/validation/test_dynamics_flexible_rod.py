@@ -24,6 +24,7 @@ from dynamics_rod_support import (
     ROD_LENGTH,
     reduced_bar,
     reduced_rod,
+    rigid_slider_like,
     with_rods,
 )
 from dynamics_support import synthetic_crank
@@ -295,15 +296,7 @@ def test_opposed_piston_pull_rods_flexible_stiff_limit_and_tension():
     def rigid_equivalent(model, stiff):
         cyls = []
         for c, rod in zip(model.cylinders, per_slider, strict=True):
-            s = c.slider
-            sl = rod.rigid_slider(
-                s.piston_mass,
-                s.area,
-                axis_angle=s.axis_angle,
-                pin_offset=s.pin_offset,
-                linkage_sign=s.linkage_sign,
-            )
-            cyls.append(dataclasses.replace(c, slider=sl))
+            cyls.append(dataclasses.replace(c, slider=rigid_slider_like(rod, c.slider)))
         out = dataclasses.replace(model, cylinders=tuple(cyls), _cache={})
         if stiff is None:
             return out

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dynamics_exudyn_model import _centred_weights
+from dynamics_exudyn_model import _centred_weights, add_piston
 from dynamics_rod_support import reduced_rod, with_rods
 from dynamics_support import synthetic_crank
 
@@ -174,37 +174,7 @@ def _exudyn_rod(model, k, ss, rb, K, M, cycles, steps_per_cycle):
     ea, eb = sl.axes
     s, sd = float(st.piston_position[0]), float(st.piston_velocity[0])
     small, small_v = s * ea + sl.pin_offset * eb, sd * ea
-    n_pst = mbs.AddNode(
-        eii.NodeRigidBody2D(referenceCoordinates=[*small, 0.0], initialVelocities=[*small_v, 0.0])
-    )
-    o_pst = mbs.AddObject(
-        eii.ObjectRigidBody2D(mass=sl.piston_mass, inertia=1e-4, nodeNumber=n_pst)
-    )
-    m_pst = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=o_pst, localPosition=[0, 0, 0]))
-    m_pst_rigid = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=o_pst, localPosition=[0, 0, 0]))
-    mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m_small, m_pst]))
-    m_bore = mbs.AddMarker(
-        eii.MarkerBodyRigid(bodyNumber=ground, localPosition=[*(sl.pin_offset * eb), 0])
-    )
-    mbs.AddObject(
-        eii.ObjectJointPrismatic2D(
-            markerNumbers=[m_bore, m_pst_rigid],
-            axisMarker0=[*ea, 0],
-            normalMarker1=[*eb, 0],
-            constrainRotation=True,
-        )
-    )
-    ax, ay = float(ea[0]), float(ea[1])
-
-    def gas_load(mbs, t, load, gas=cyl.gas_force):
-        f = float(gas(W * t))
-        return [-f * ax, -f * ay, 0.0]
-
-    mbs.AddLoad(
-        eii.LoadForceVector(
-            markerNumber=m_pst, loadVector=[0, 0, 0], loadVectorUserFunction=gas_load
-        )
-    )
+    add_piston(mbs, ground, sl, small, small_v, m_small, ea, eb, cyl.gas_force, W)
     sens = [
         mbs.AddSensor(
             eii.SensorObject(

@@ -113,6 +113,7 @@ def amplification(ratio: float, damping_ratio: float) -> float:
 def averaged_tangent(model, steady, oversampling: int = 4):
     """Cycle-averaged ``(M̄, C̄, K̄)`` of `model` on its free coordinates at the steady state."""
     from cranktrain.dynamics.multibody.bearings import OcvirkBearing
+    from cranktrain.dynamics.multibody.steady_state import mean_linear_parts
 
     f = model.free
     n_fine = oversampling * steady.q.shape[0]
@@ -121,14 +122,7 @@ def averaged_tangent(model, steady, oversampling: int = 4):
     if any(isinstance(b, OcvirkBearing) for b in model.bearings):
         Me, Ce, Ke = model.linearisation(t, q, qd, qdd)
         return tuple(A[:, f][:, :, f].mean(0) for A in (Me, Ce, Ke))
-    (M0, C0, K0), parts = model.linear_parts(t, q, qd, qdd)
-    Mb, Cb, Kb = (A[np.ix_(f, f)].copy() for A in (M0, C0, K0))
-    for B, dM, dC, dK in parts:
-        Bf = B[:, f]
-        Mb += Bf.T @ dM.mean(0) @ Bf
-        Cb += Bf.T @ dC.mean(0) @ Bf
-        Kb += Bf.T @ dK.mean(0) @ Bf
-    return Mb, Cb, Kb
+    return mean_linear_parts(model, t, q, qd, qdd)
 
 
 def resonance_check(

@@ -215,6 +215,21 @@ def _change(model, Qa, Qb) -> float:
     return float(num / max(den, 1e-300))
 
 
+def mean_linear_parts(model, t, q, qd, qdd):
+    """Cycle-averaged ``(M̄, C̄, K̄)`` of the structured tangent
+    (:meth:`~.model.CrankTrainModel.linear_parts`) on the free coordinates, over the time
+    points `t` with full coordinates `q`, `qd`, `qdd` (film bearings excluded)."""
+    f = model.free
+    (M0, C0, K0), parts = model.linear_parts(t, q, qd, qdd)
+    Mb, Cb, Kb = (A[np.ix_(f, f)].copy() for A in (M0, C0, K0))
+    for B, dM, dC, dK in parts:
+        Bf = B[:, f]
+        Mb += Bf.T @ dM.mean(0) @ Bf
+        Cb += Bf.T @ dC.mean(0) @ Bf
+        Kb += Bf.T @ dK.mean(0) @ Bf
+    return Mb, Cb, Kb
+
+
 def _truncation_estimate(model, Q, T, oversampling) -> float:
     """A-posteriori estimate of the change a doubling of H would bring, without solving it:
     the residual of the H-harmonic solution projected on harmonics H+1 … 2H, divided by the
@@ -232,13 +247,7 @@ def _truncation_estimate(model, Q, T, oversampling) -> float:
     full = model.expand
     r = model.residual(tf, full(q), full(d1), full(d2))[:, f]
     R = np.fft.rfft(r, axis=0)[: 2 * H + 1] / Mf * N2
-    (M0, C0, K0), parts = model.linear_parts(tf, full(q), full(d1), full(d2))
-    Mb, Cb, Kb = (A[np.ix_(f, f)].copy() for A in (M0, C0, K0))
-    for B, dM, dC, dK in parts:
-        Bf = B[:, f]
-        Mb += Bf.T @ dM.mean(0) @ Bf
-        Cb += Bf.T @ dC.mean(0) @ Bf
-        Kb += Bf.T @ dK.mean(0) @ Bf
+    Mb, Cb, Kb = mean_linear_parts(model, tf, full(q), full(d1), full(d2))
     D = np.zeros_like(R)
     for k in range(H + 1, 2 * H + 1):
         D[k] = np.linalg.solve(Kb - (k * Omega) ** 2 * Mb + 1j * k * Omega * Cb, -R[k])
