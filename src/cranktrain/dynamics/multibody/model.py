@@ -609,8 +609,3 @@ class CrankTrainModel:
             F = self.cylinder_state(k, p, v, a, q, qd, qdd, gas, self.gravity).force
             tau += p[:, 0] * F[:, 1] - p[:, 1] * F[:, 0]
         return tau
-
-    def drive_torque(self, t, q, qd, qdd) -> np.ndarray:
-        """Torque of the prescribed-speed drive on the crankshaft [N m] (constraint reaction)."""
-        k = self.body.dof_index(self.drive, "rz")
-        return self.residual(t, q, qd, qdd)[:, k]
