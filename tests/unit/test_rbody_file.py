@@ -57,6 +57,27 @@ def test_round_trip_gives_an_equal_object(body, tmp_path):
     assert read_reduced_body(path) != body
 
 
+def test_partial_read_keeps_the_reduced_matrices_and_the_chosen_stress_rows(
+    body, tmp_path, monkeypatch
+):
+    # small blocks, so that the chosen rows straddle several of them
+    monkeypatch.setattr(rbody_file, "_STRESS_BLOCK", 7)
+    path = write_reduced_body(body, tmp_path / "box.rbody.h5")
+    ids = body.stress_node_ids
+    chosen = np.concatenate([ids[1:30:3], ids[-5:], [-1, body.nodes.shape[0] + 10]])
+    part = read_reduced_body(path, recovery=False, stress_nodes=chosen)
+    keep = np.isin(ids, chosen)
+    assert keep.sum() == 15
+    assert np.array_equal(part.stress_node_ids, ids[keep])
+    assert np.array_equal(part.stress_modes, body.stress_modes[keep])
+    assert part.displacement_modes is None
+    np.testing.assert_array_equal(part.stiffness, body.stiffness)
+    np.testing.assert_array_equal(part.invariants.modal_product, body.invariants.modal_product)
+    with pytest.raises(ValueError, match="without its displacement modes"):
+        part.recover_displacement(np.zeros(body.n_coordinates))
+    assert rbody_file.read_node_sets(path).keys() == body.node_sets.keys()
+
+
 def test_round_trip_with_compression(body, tmp_path):
     path = write_reduced_body(body, tmp_path / "box.rbody.h5", compression="gzip")
     assert read_reduced_body(path) == body

@@ -115,10 +115,12 @@ def write_vtu_files(ctx, out) -> None:
 def run(args) -> int:
     from pathlib import Path
 
+    from cranktrain.memory import keep_freed_memory
     from cranktrain.report.job_report import write_job_report
     from cranktrain.spec import load_engine
     from cranktrain.study.pipeline import StageRecord, run_pipeline, write_provenance
 
+    keep_freed_memory()  # stages free and reallocate GBs (cranktrain.memory)
     engine = load_engine(args.engine)
     ctx = run_pipeline(
         engine,

@@ -275,10 +275,13 @@ class PardisoFactor:
 
     def _solve_raw(self, b: np.ndarray) -> np.ndarray:
         nrhs = 1 if b.ndim == 1 else b.shape[1]
+        # PARDISO reads and writes column-major (n, nrhs) blocks: a Fortran-ordered `b` goes
+        # in without a copy and the solution comes back Fortran-ordered (a few hundred MB for
+        # the Craig-Bampton constraint modes)
         bf = np.asfortranarray(b, dtype=self._dtype)
-        x = np.zeros_like(bf, order="F")
+        x = np.empty_like(bf, order="F")
         self._call(33, bf, x, nrhs)
-        return np.ascontiguousarray(x, dtype=np.float64)
+        return x.astype(np.float64, copy=False)
 
     def aslinearoperator(self) -> spla.LinearOperator:
         """``A⁻¹`` as a SciPy LinearOperator (e.g. ``OPinv`` of ``eigsh``)."""
@@ -379,8 +382,15 @@ MEMORY_SHARE = 1.0
 
 
 def available_memory() -> int:
-    """Memory the operating system can give this process now [bytes] (``MemAvailable`` of
-    ``/proc/meminfo``; elsewhere the free physical pages)."""
+    """Memory this process can use now [bytes]: what the operating system can give it
+    (``MemAvailable`` of ``/proc/meminfo``; elsewhere the free physical pages) plus what it
+    holds free in its own heap (:func:`cranktrain.memory.reusable_bytes`)."""
+    from cranktrain.memory import reusable_bytes
+
+    return _system_available_memory() + reusable_bytes()
+
+
+def _system_available_memory() -> int:
     try:
         with open("/proc/meminfo", encoding="ascii") as fh:
             for line in fh:

@@ -13,17 +13,19 @@ import functools
 import numpy as np
 import xarray as xr
 
+#: Fillet nodes per stress block of a durability task (720 angles: 8 MB per block).
+_STRESS_BLOCK = 256
+
 
 @functools.lru_cache(maxsize=2)
 def _body(rbody_path: str):
     from cranktrain.dynamics.multibody.bodies import body_from_reduced
-    from cranktrain.flex.reduction.rbody_file import read_reduced_body
+    from cranktrain.flex.reduction.rbody_file import read_node_sets, read_reduced_body
 
-    rb = read_reduced_body(rbody_path)
-    fillet = np.unique(
-        np.concatenate([v for k, v in rb.node_sets.items() if k.startswith("fillet")])
-    )
-    body = body_from_reduced(rb)
+    sets = read_node_sets(rbody_path)
+    fillet = np.unique(np.concatenate([v for k, v in sets.items() if k.startswith("fillet")]))
+    # the reduced matrices and the fillet stress rows: a few % of the file
+    body = body_from_reduced(read_reduced_body(rbody_path, recovery=False, stress_nodes=fillet))
     rows = np.nonzero(np.isin(body.stress_nodes, fillet))[0]
     return body, rows
 
@@ -33,7 +35,7 @@ def _patches(rbody_path: str):
     """Node coordinates [m] and (name, kind, node coordinates) of every interface spider patch."""
     from cranktrain.flex.reduction.rbody_file import read_reduced_body
 
-    rb = read_reduced_body(rbody_path)
+    rb = read_reduced_body(rbody_path, recovery=False, stress_nodes=np.zeros(0, dtype=int))
     return rb.nodes, tuple((i.name, i.kind, rb.nodes[i.nodes]) for i in rb.interfaces)
 
 
@@ -100,9 +102,15 @@ def speed_durability(
     ss = periodic_steady_state(model, cycle_angle=engine.cycle_angle, harmonics=harmonics)
     t = (engine.cycle_angle / speed) * np.arange(n_angles) / n_angles
     q = ss.sample(t)[0]
-    stress = from_fe_order(np.moveaxis(stress_history(body, q, rows), 1, 2))  # (nodes, theta, 6)
+
+    def stress(part):  # (nodes, theta, 6) in the fatigue module's Voigt order
+        return from_fe_order(np.moveaxis(stress_history(body, q, part), 1, 2))
+
+    # node blocks small enough to stay in the allocator's heap (a whole-fillet history is a few
+    # hundred MB that every task would page-fault in afresh)
+    blocks = (stress(rows[a : a + _STRESS_BLOCK]) for a in range(0, len(rows), _STRESS_BLOCK))
     nodes = body.stress_nodes[rows]
-    res = assess_nodes(stress, fatigue_criterion(engine), method="signed-von-mises", nodes=nodes)
+    res = assess_nodes(blocks, fatigue_criterion(engine), method="signed-von-mises", nodes=nodes)
     sf = res["safety_factor"].values
     k = int(np.argmin(sf))
     rc = resonance_check(model, ss, engine.cycle_angle)
@@ -123,7 +131,7 @@ def speed_durability(
             ),
             "hot_spot_von_mises": (
                 ("crank_angle",),
-                von_mises(stress[k]),
+                von_mises(stress(rows[k : k + 1])[0]),
                 {"units": "Pa", "long_name": "von Mises stress at the critical node"},
             ),
             "fillet_safety_factor": (

@@ -41,7 +41,7 @@ FIDELITIES = {
         "draft", math.radians(2.0), 250 * _RPM, 0.016, 12, 12, 25 * _RPM, None, 1000 * _RPM
     ),
     "standard": Fidelity(
-        "standard", math.radians(1.0), 50 * _RPM, 0.007, 30, 24, 10 * _RPM, 1.0, 50 * _RPM
+        "standard", math.radians(1.0), 50 * _RPM, 0.007, 30, 24, 10 * _RPM, 0.8, 50 * _RPM
     ),
     "fine": Fidelity(
         "fine", math.radians(0.5), 25 * _RPM, 0.004, 40, 36, 5 * _RPM, 0.25, 25 * _RPM

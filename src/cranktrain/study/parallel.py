@@ -15,6 +15,7 @@ from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
 from cranktrain.errors import CranktrainError
+from cranktrain.memory import KEEP_FREED_MEMORY_ENV
 
 
 @contextlib.contextmanager
@@ -45,13 +46,13 @@ def dask_client(
         raise CranktrainError(f"--workers: need at least one worker, got {workers}")
     import dask
 
-    # distributed sets MALLOC_TRIM_THRESHOLD_ in new workers, which turns off glibc's adaptive
-    # mmap threshold: every large NumPy temporary is then mmap'ed afresh (page faults; measured
-    # 25 % more CPU on the design kernels).  Local workers keep glibc's default behaviour.
+    # distributed sets MALLOC_TRIM_THRESHOLD_=65536 in new workers, which turns off glibc's
+    # adaptive mmap threshold: every large NumPy temporary is then mmap'ed afresh (page faults;
+    # measured 25 % more CPU on the design kernels).  Local workers keep the memory they free
+    # instead (cranktrain.memory).
     environ = {
-        k: v
-        for k, v in dask.config.get("distributed.nanny.pre-spawn-environ", {}).items()
-        if k != "MALLOC_TRIM_THRESHOLD_"
+        **dask.config.get("distributed.nanny.pre-spawn-environ", {}),
+        **KEEP_FREED_MEMORY_ENV,
     }
     with (
         dask.config.set(

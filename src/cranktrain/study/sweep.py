@@ -2,12 +2,13 @@
 
 ``run_sweep(task, speeds, folder)`` evaluates ``task(speed) -> xarray.Dataset`` for every speed
 whose file ``folder/<prefix>-<speed>.nc`` does not exist yet.  Each worker writes its own file
-atomically and sends back only the file name, so large per-speed arrays (stress histories) never
-travel to the client.  A sweep that was interrupted resumes by skipping the files present; a
-task whose worker dies is rescheduled by the Dask scheduler on another worker, and because each
-file appears only complete (temporary file + rename) nothing is lost or duplicated; temporary
-files of writes cut short by a killed worker are removed once the sweep has finished.  The files
-are then combined along a ``speed`` dimension.
+atomically and sends back what it wrote (the per-speed summary, read back from the file); the
+large arrays a task works with (stress histories) never leave the worker.  A sweep that was
+interrupted resumes by skipping the files present; a task whose worker dies is rescheduled by
+the Dask scheduler on another worker, and because each file appears only complete (temporary
+file + rename) nothing is lost or duplicated; temporary files of writes cut short by a killed
+worker are removed once the sweep has finished.  The results are then combined along a
+``speed`` dimension.
 """
 
 from __future__ import annotations
@@ -27,12 +28,17 @@ def speed_file(folder: Path, prefix: str, speed: float) -> Path:
     return Path(folder) / f"{prefix}-{speed:.6f}.nc"
 
 
-def _evaluate(speed: float, task: Callable[[float], xr.Dataset], folder: str, prefix: str) -> str:
+def _evaluate(
+    speed: float, task: Callable[[float], xr.Dataset], folder: str, prefix: str
+) -> xr.Dataset:
+    """Compute and store one speed (unless its file exists), and return the file's content:
+    the client gets exactly what a resumed sweep would read from disk, without reading the
+    files itself one after another (~0.16 s each)."""
     path = speed_file(Path(folder), prefix, speed)
     if not path.exists():
         ds = task(speed)
         write_dataset(ds.expand_dims(speed=[speed]) if "speed" not in ds.dims else ds, path)
-    return str(path)
+    return xr.load_dataset(path, engine="h5netcdf")
 
 
 def remove_stale_parts(folder: str | Path, prefix: str = "sweep") -> list[Path]:
@@ -80,8 +86,7 @@ def run_sweep(
     todo = [s for s in speeds if not speed_file(folder, prefix, s).exists()]
     work = functools.partial(_evaluate, task=task, folder=str(folder), prefix=prefix)
     if client is None:
-        for s in progress(todo, desc=f"sweep {prefix}", quiet=quiet):
-            work(s)
+        done = [work(s) for s in progress(todo, desc=f"sweep {prefix}", quiet=quiet)]
     else:
         from distributed import as_completed
 
@@ -90,8 +95,14 @@ def run_sweep(
             as_completed(futures), desc=f"sweep {prefix}", total=len(futures), quiet=quiet
         ):
             pass
-        client.gather(futures)
+        done = client.gather(futures)
     remove_stale_parts(folder, prefix)
-    parts = [xr.load_dataset(speed_file(folder, prefix, s), engine="h5netcdf") for s in speeds]
+    computed = dict(zip(todo, done, strict=True))
+    parts = [
+        computed[s]
+        if s in computed
+        else xr.load_dataset(speed_file(folder, prefix, s), engine="h5netcdf")
+        for s in speeds
+    ]
     out = xr.concat(parts, dim="speed")
     return out.assign_coords(speed=np.asarray(speeds))

@@ -51,8 +51,9 @@ class ReducedBody:
     orthonormal : bool
         Craig-Chang coordinates (``M_r = I``) if True, Craig-Bampton coordinates otherwise.
     invariants : InertiaInvariants
-    displacement_modes : (3 n, n_q) array
-        Node-major displacement per unit reduced coordinate [m].
+    displacement_modes : (3 n, n_q) array or None
+        Node-major displacement per unit reduced coordinate [m] (None when read without
+        them: ``read_reduced_body(..., recovery=False)``).
     stress_node_ids : (k,) int array
     stress_modes : (k, 6, n_q) array
         Voigt ``(xx, yy, zz, yz, xz, xy)`` stress per unit reduced coordinate [Pa].
@@ -77,7 +78,7 @@ class ReducedBody:
     interface_map: np.ndarray
     orthonormal: bool
     invariants: InertiaInvariants
-    displacement_modes: np.ndarray
+    displacement_modes: np.ndarray | None
     stress_node_ids: np.ndarray
     stress_modes: np.ndarray
     provenance: dict = field(default_factory=dict)
@@ -88,6 +89,8 @@ class ReducedBody:
 
     def recover_displacement(self, q: np.ndarray, node_ids: np.ndarray | None = None) -> np.ndarray:
         """Node displacements [m] for reduced coordinates `q`: (len(node_ids), 3)."""
+        if self.displacement_modes is None:
+            raise ValueError("this reduced body was read without its displacement modes")
         u = (self.displacement_modes @ np.asarray(q, dtype=float)).reshape(-1, 3)
         return u if node_ids is None else u[np.asarray(node_ids)]
 

@@ -242,7 +242,8 @@ def craig_bampton(
         Ab = np.zeros((0, n_b))
         factor = _factorise(Kii, spd=True)
     try:
-        rhs = np.vstack([-Kib.toarray(), -Ab]) if n_c else -Kib.toarray()
+        # column-major right-hand sides, as the factor reads them (no transposed copy)
+        rhs = np.concatenate([(-Kib).T.toarray(), -Ab.T], axis=1).T if n_c else (-Kib).T.toarray().T
         psi = factor.solve(rhs)[:n_i]
         if not np.all(np.isfinite(psi)):
             raise SolverError("craig_bampton: interfaces do not hold the body (singular K_ii)")

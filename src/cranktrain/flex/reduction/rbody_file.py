@@ -114,8 +114,21 @@ def write_reduced_body(
     return path
 
 
-def read_reduced_body(path: str | os.PathLike) -> ReducedBody:
+def read_reduced_body(
+    path: str | os.PathLike, *, recovery: bool = True, stress_nodes: np.ndarray | None = None
+) -> ReducedBody:
     """Read a reduced-body file written by :func:`write_reduced_body`.
+
+    The two large arrays can be left out, for tasks that need the reduced matrices only (e.g.
+    each speed of a durability sweep, which would otherwise read and page in hundreds of MB):
+
+    Parameters
+    ----------
+    recovery : bool
+        Read the full-mesh displacement modes (False: ``displacement_modes`` is None).
+    stress_nodes : int array, optional
+        Keep the stress modes of these mesh nodes only (those of them the file has); the
+        file's other stress rows are never held in memory at once.
 
     Raises
     ------
@@ -136,7 +149,7 @@ def read_reduced_body(path: str | os.PathLike) -> ReducedBody:
         ) from None
     try:
         with f:
-            body = _read(f, path)
+            body = _read(f, path, recovery, stress_nodes)
     except ReducedBodyFileError:
         raise
     except (OSError, KeyError, ValueError, TypeError) as exc:
@@ -147,7 +160,20 @@ def read_reduced_body(path: str | os.PathLike) -> ReducedBody:
     return body
 
 
-def _read(f, path: Path) -> ReducedBody:
+def read_node_sets(path: str | os.PathLike) -> dict[str, np.ndarray]:
+    """The named node sets of a reduced-body file (without reading the rest)."""
+    import h5py
+
+    path = Path(path)
+    try:
+        with h5py.File(path, "r") as f:
+            group = f.get("mesh/node_sets")
+            return {k: v[()] for k, v in group.items()} if group is not None else {}
+    except OSError as exc:
+        raise ReducedBodyFileError(f"{path}: not a readable HDF5 file: {exc}") from None
+
+
+def _read(f, path: Path, recovery: bool, stress_nodes: np.ndarray | None) -> ReducedBody:
     fmt = f.attrs.get("format")
     if isinstance(fmt, bytes):
         fmt = fmt.decode()
@@ -210,14 +236,38 @@ def _read(f, path: Path) -> ReducedBody:
         coordinate_names=names,
         orthonormal=str(f.attrs["basis"]) == "craig-chang",
         invariants=inv,
-        displacement_modes=get("recovery/displacement_modes"),
-        stress_node_ids=get("stress/node_ids"),
-        stress_modes=get("stress/modes"),
+        displacement_modes=get("recovery/displacement_modes") if recovery else None,
+        **_stress_part(f, path, stress_nodes),
         provenance={k: _plain(v) for k, v in f["provenance"].attrs.items()}
         if "provenance" in f
         else {},
         **{n: get(f"reduced/{n}") for n in _REDUCED},
     )
+
+
+#: Stress-mode rows per read of a partial read (16 MB at 84 reduced coordinates).
+_STRESS_BLOCK = 4096
+
+
+def _stress_part(f, path: Path, nodes: np.ndarray | None) -> dict:
+    """``stress_node_ids`` and ``stress_modes``, all of them or the rows of `nodes` (read in
+    blocks of :data:`_STRESS_BLOCK` rows)."""
+    for name in ("stress/node_ids", "stress/modes"):
+        if name not in f:
+            raise ReducedBodyFileError(f"{path}: missing /{name} (truncated or incomplete file)")
+    ids = f["stress/node_ids"][()]
+    modes = f["stress/modes"]
+    if nodes is None:
+        return {"stress_node_ids": ids, "stress_modes": modes[()]}
+    rows = np.nonzero(np.isin(ids, np.asarray(nodes)))[0]
+    out = np.empty((len(rows), *modes.shape[1:]), dtype=modes.dtype)
+    block = _STRESS_BLOCK
+    for a in range(0, len(ids), block):
+        wanted = rows[(rows >= a) & (rows < a + block)]
+        if wanted.size:
+            at = np.searchsorted(rows, wanted[0])
+            out[at : at + wanted.size] = modes[a : a + block][wanted - a]
+    return {"stress_node_ids": ids[rows], "stress_modes": out}
 
 
 def _plain(value):
@@ -242,7 +292,10 @@ def _check(body: ReducedBody, path: Path) -> None:
         "reduced/frequencies": (body.frequencies.shape, (nq,)),
         "reduced/coordinate_names": ((len(body.coordinate_names),), (nq,)),
         "reduced/interface_map": (body.interface_map.shape, (6 * k, nq)),
-        "recovery/displacement_modes": (body.displacement_modes.shape, (3 * n, nq)),
+        "recovery/displacement_modes": (
+            (3 * n, nq) if body.displacement_modes is None else body.displacement_modes.shape,
+            (3 * n, nq),
+        ),
         "stress/modes": (body.stress_modes.shape, (ns, 6, nq)),
         "invariants/first_moment": (body.invariants.first_moment.shape, (3,)),
         "invariants/inertia": (body.invariants.inertia.shape, (3, 3)),

@@ -1,0 +1,56 @@
+"""The process memory policy of ``cranktrain run`` (cranktrain.memory), in fresh processes."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from cranktrain.memory import _libc
+
+pytestmark = pytest.mark.skipif(
+    _libc() is None or not hasattr(_libc(), "mallinfo2"), reason="needs glibc >= 2.33"
+)
+
+# Frees a 256 MB array and prints how much of it the heap still holds for reuse.
+SCRIPT = """
+import sys
+import numpy as np
+from cranktrain.memory import keep_freed_memory, reusable_bytes
+if sys.argv[1] == "keep":
+    assert keep_freed_memory()
+a = np.ones(2**25)
+before = reusable_bytes()
+del a
+print(reusable_bytes() - before)
+"""
+
+
+def _kept_after_free(mode: str) -> int:
+    # glibc's defaults: without the tunables that local Dask clusters export to new processes
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
+    out = subprocess.run(
+        [sys.executable, "-c", SCRIPT, mode], check=True, capture_output=True, text=True, env=env
+    )
+    return int(out.stdout.strip())
+
+
+def test_freed_blocks_stay_in_the_process():
+    # glibc's default hands a block above its mmap threshold (128 kB to 32 MB) straight back
+    # to the kernel; with the policy the whole 256 MB stays in the heap for reuse.
+    assert _kept_after_free("default") < 2**25
+    assert _kept_after_free("keep") >= 8 * 2**25
+
+
+def test_local_dask_workers_get_the_policy():
+    from cranktrain.memory import KEEP_FREED_MEMORY_ENV
+    from cranktrain.study.parallel import dask_client
+
+    def worker_setting():
+        import os
+
+        return {k: os.environ.get(k) for k in KEEP_FREED_MEMORY_ENV}
+
+    with dask_client(workers=1) as client:
+        (setting,) = client.run(worker_setting).values()
+    assert setting == KEEP_FREED_MEMORY_ENV
