@@ -1,4 +1,5 @@
-"""Shared fixtures: the bundled engines as dicts to mutate in error tests."""
+"""Shared fixtures: the bundled three-cylinder engine, loaded and as a dict to mutate in error
+tests (modules about another engine define their own ``engine``)."""
 
 from __future__ import annotations
 
@@ -22,3 +23,11 @@ def three_cylinder_dict() -> dict:
 def engine_dict(three_cylinder_dict) -> dict:
     """A fresh, mutable copy of the three-cylinder engine file."""
     return copy.deepcopy(three_cylinder_dict)
+
+
+@pytest.fixture(scope="module")
+def engine():
+    """The bundled three-cylinder engine (one per test module)."""
+    from cranktrain.spec import load_engine
+
+    return load_engine("three-cylinder")

@@ -156,6 +156,81 @@ def add_piston(mbs, ground, slider, small, small_v, m_small, ea, eb, gas_force, 
     )
 
 
+def add_ffrf_body(
+    mbs, nodes, stiffness, mass, modes, dofs, frame_initial, modal_initial, damping
+) -> tuple[int, int, int]:
+    """A reduced flexible body in Exudyn (``ObjectFFRFreducedOrder``) with our mode basis.
+
+    nodes : (N, 3) mesh coordinates; stiffness, mass : full FE matrices; modes : (3 N, m)
+    kept Craig-Bampton shapes; dofs : full-DOF rows the object keeps (its markers' nodes);
+    frame_initial : (coordinates, velocities) of the Rxyz frame node, 6 each;
+    modal_initial : (coordinates, rates) of the m modal coordinates; damping : (m, m) reduced
+    damping matrix, or a function of the reduced stiffness returning it.
+
+    Returns the frame node, the modal node and the object.
+    """
+    import exudyn as exu
+    import exudyn.FEM as efem
+    import exudyn.itemInterface as eii
+
+    fem = efem.FEMinterface()
+    fem.nodes = {"Position": np.asarray(nodes, dtype=float)}
+    fem.massMatrix = mass.tocsr()
+    fem.stiffnessMatrix = stiffness.tocsr()
+    fem.modeBasis = {"matrix": np.asarray(modes), "type": "HCBmodes"}
+    cms = efem.ObjectFFRFreducedOrderInterface(
+        fem,
+        rigidBodyNodeType="NodeType.RotationRxyz",
+        roundMassMatrix=0.0,
+        roundStiffnessMatrix=0.0,
+    )
+    n_frame = mbs.AddNode(
+        eii.NodeRigidBodyRxyz(
+            referenceCoordinates=[0.0] * 6,
+            initialCoordinates=list(frame_initial[0]),
+            initialVelocities=list(frame_initial[1]),
+        )
+    )
+    n_modal = mbs.AddNode(
+        eii.NodeGenericODE2(
+            numberOfODE2Coordinates=cms.nModes,
+            referenceCoordinates=[0.0] * cms.nModes,
+            initialCoordinates=list(modal_initial[0]),
+            initialCoordinates_t=list(modal_initial[1]),
+        )
+    )
+
+    def container(a):
+        mc = exu.MatrixContainer()
+        mc.SetWithDenseMatrix(np.ascontiguousarray(a), useDenseMatrix=False)
+        return mc
+
+    if callable(damping):
+        damping = damping(cms.stiffnessMatrixReduced)
+    body = mbs.AddObject(
+        eii.ObjectFFRFreducedOrder(
+            nodeNumbers=[n_frame, n_modal],
+            stiffnessMatrixReduced=container(cms.stiffnessMatrixReduced),
+            massMatrixReduced=container(cms.massMatrixReduced),
+            dampingMatrixReduced=container(damping),
+            modeBasis=np.ascontiguousarray(cms.modeBasis[dofs]),
+            referencePositions=cms.xRef[dofs],
+            mass=cms.totalMass,
+            inertia=cms.inertiaLocal,
+            centerOfMass=cms.chiU,
+            mPsiTildePsi=cms.mPsiTildePsi,
+            mPsiTildePsiTilde=cms.mPsiTildePsiTilde,
+            mPhitTPsi=cms.mPhitTPsi,
+            mPhitTPsiTilde=cms.mPhitTPsiTilde,
+            mXRefTildePsi=cms.mXRefTildePsi,
+            mXRefTildePsiTilde=cms.mXRefTildePsiTilde,
+            computeFFRFterms=True,
+            visualization=eii.VObjectFFRF(show=False),
+        )
+    )
+    return n_frame, n_modal, body
+
+
 def exudyn_crank_train(
     model,
     reduced,
@@ -187,7 +262,6 @@ def exudyn_crank_train(
         Our initial free coordinates and rates (default: undeformed, rigid motion).
     """
     import exudyn as exu
-    import exudyn.FEM as efem
     import exudyn.itemInterface as eii
 
     body = model.body
@@ -214,20 +288,8 @@ def exudyn_crank_train(
     ang_rate = thd_f.copy()
     ang_rate[:2] += w * S2 @ th_f[:2]
 
-    fem = efem.FEMinterface()
-    fem.nodes = {"Position": np.asarray(reduced.nodes, dtype=float)}
-    fem.massMatrix = mass.tocsr()
-    fem.stiffnessMatrix = stiffness.tocsr()
-    fem.modeBasis = {"matrix": np.asarray(reduced.displacement_modes)[:, keep], "type": "HCBmodes"}
-    cms = efem.ObjectFFRFreducedOrderInterface(
-        fem,
-        rigidBodyNodeType="NodeType.RotationRxyz",
-        roundMassMatrix=0.0,
-        roundStiffnessMatrix=0.0,
-    )
-
     # marker node sets (spread subsets of the rigid interface sets, centred weights); the object
-    # keeps the mode-basis rows of these nodes only: its equations use the invariants above,
+    # keeps the mode-basis rows of these nodes only: its equations use the reduced invariants,
     # the rows serve the markers
     itf = {i.name: i for i in reduced.interfaces}
     xyz = np.asarray(reduced.nodes, dtype=float)
@@ -245,47 +307,16 @@ def exudyn_crank_train(
     n_ground = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0, 0, 0]))
     m_ground_coord = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
 
-    n_frame = mbs.AddNode(
-        eii.NodeRigidBodyRxyz(
-            referenceCoordinates=[0.0] * 6,
-            initialCoordinates=[*frame_pos, th_f[0], th_f[1], 0.0],
-            initialVelocities=[*frame_vel, ang_rate[0], ang_rate[1], w],
-        )
-    )
-    n_modal = mbs.AddNode(
-        eii.NodeGenericODE2(
-            numberOfODE2Coordinates=cms.nModes,
-            referenceCoordinates=[0.0] * cms.nModes,
-            initialCoordinates=list(q_rel[keep]),
-            initialCoordinates_t=list(qd_rel[keep]),
-        )
-    )
-
-    def container(a):
-        mc = exu.MatrixContainer()
-        mc.SetWithDenseMatrix(np.ascontiguousarray(a), useDenseMatrix=False)
-        return mc
-
-    crank = mbs.AddObject(
-        eii.ObjectFFRFreducedOrder(
-            nodeNumbers=[n_frame, n_modal],
-            stiffnessMatrixReduced=container(cms.stiffnessMatrixReduced),
-            massMatrixReduced=container(cms.massMatrixReduced),
-            dampingMatrixReduced=container(np.asarray(reduced.damping)[np.ix_(keep, keep)]),
-            modeBasis=np.ascontiguousarray(cms.modeBasis[dofs]),
-            referencePositions=cms.xRef[dofs],
-            mass=cms.totalMass,
-            inertia=cms.inertiaLocal,
-            centerOfMass=cms.chiU,
-            mPsiTildePsi=cms.mPsiTildePsi,
-            mPsiTildePsiTilde=cms.mPsiTildePsiTilde,
-            mPhitTPsi=cms.mPhitTPsi,
-            mPhitTPsiTilde=cms.mPhitTPsiTilde,
-            mXRefTildePsi=cms.mXRefTildePsi,
-            mXRefTildePsiTilde=cms.mXRefTildePsiTilde,
-            computeFFRFterms=True,
-            visualization=eii.VObjectFFRF(show=False),
-        )
+    n_frame, n_modal, crank = add_ffrf_body(
+        mbs,
+        reduced.nodes,
+        stiffness,
+        mass,
+        np.asarray(reduced.displacement_modes)[:, keep],
+        dofs,
+        ([*frame_pos, th_f[0], th_f[1], 0.0], [*frame_vel, ang_rate[0], ang_rate[1], w]),
+        (q_rel[keep], qd_rel[keep]),
+        np.asarray(reduced.damping)[np.ix_(keep, keep)],
     )
     # prescribed speed: Tait-Bryan angle about z of the frame (= flywheel) follows omega t
     m_rz = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=n_frame, coordinate=5))

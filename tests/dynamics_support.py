@@ -94,3 +94,19 @@ def synthetic_crank(
         damping=ModalDamping(ratio=damping_ratio),
     )
     return body, mesh, K, M
+
+
+def drive_dataset(model, res):
+    """``dynamics_dataset`` of a free-rotation run (:func:`integrate_drive` result `res`)."""
+    from cranktrain.dynamics.multibody.outputs import dynamics_dataset
+
+    return dynamics_dataset(
+        model,
+        res.t,
+        res.q,
+        res.qd,
+        res.qdd,
+        angle=res.angle,
+        speed=res.speed,
+        acceleration=res.acceleration,
+    )

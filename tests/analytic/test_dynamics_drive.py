@@ -19,17 +19,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from dynamics_support import synthetic_crank
+from dynamics_support import drive_dataset, synthetic_crank
 
 W0 = 3800 * np.pi / 30
 FLYWHEEL = 0.12
-
-
-@pytest.fixture(scope="module")
-def engine():
-    from cranktrain.spec import load_engine
-
-    return load_engine("three-cylinder")
 
 
 @pytest.fixture(scope="module")
@@ -99,18 +92,8 @@ def test_load_at_mean_torque_gives_the_rigid_speed_fluctuation(engine, stiff_bod
     assert abs(4 * np.pi / t_cycle - W0) < swing  # mean speed stays within the swing of ω0
     # the torque on the flywheel (reaction row of the drive point) drives the flywheel and the
     # load: J_f α + T_load (measured 2.4e-7 of its swing)
-    from cranktrain.dynamics.multibody.outputs import dynamics_dataset
 
-    ds = dynamics_dataset(
-        model,
-        res.t,
-        res.q,
-        res.qd,
-        res.qdd,
-        angle=res.angle,
-        speed=res.speed,
-        acceleration=res.acceleration,
-    )
+    ds = drive_dataset(model, res)
     on_flywheel = FLYWHEEL * res.acceleration + t_mean
     err = np.max(np.abs(ds["flywheel_torque"].values - on_flywheel))
     assert err < 1e-5 * np.ptp(on_flywheel)

@@ -12,15 +12,9 @@ from scipy.integrate import solve_ivp
 from cranktrain.core.pressure import cylinder_pressure, cylinder_volume, imep, indicated_work
 from cranktrain.core.wiebe import burned_fraction, heat_release_rate, wiebe_pressure
 from cranktrain.errors import PressureDataError
-from cranktrain.spec import load_engine
 from cranktrain.spec.engine import Cylinder, Piston, Rod, WiebeModel
 
 RPM = math.pi / 30
-
-
-@pytest.fixture(scope="module")
-def engine():
-    return load_engine("three-cylinder")
 
 
 @pytest.fixture(scope="module")

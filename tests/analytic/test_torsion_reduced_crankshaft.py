@@ -27,13 +27,6 @@ def crank():
     return synthetic_crank()
 
 
-@pytest.fixture(scope="module")
-def engine():
-    from cranktrain.spec import load_engine
-
-    return load_engine("three-cylinder")
-
-
 def _full_fe_condensation(body, mesh, K, M):
     """Direct condensation of the full FE model onto the torsional station angles."""
     import scipy.sparse as sp

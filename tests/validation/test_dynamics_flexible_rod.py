@@ -27,16 +27,9 @@ from dynamics_rod_support import (
     rigid_slider_like,
     with_rods,
 )
-from dynamics_support import synthetic_crank
+from dynamics_support import drive_dataset, synthetic_crank
 
 W = 3800 * np.pi / 30
-
-
-@pytest.fixture(scope="module")
-def engine():
-    from cranktrain.spec import load_engine
-
-    return load_engine("three-cylinder")
 
 
 @pytest.fixture(scope="module")
@@ -235,22 +228,12 @@ def test_stiff_rods_in_the_load_drive_follow_the_rigid_rods(engine, crank, rod):
     the rigid-rod model's speed and main-bearing forces (< 0.1 % of the swing / peak)."""
     from cranktrain.dynamics.multibody.drive import LoadDrive, integrate_drive
     from cranktrain.dynamics.multibody.engine_model import crank_train_model
-    from cranktrain.dynamics.multibody.outputs import dynamics_dataset
 
     base = crank_train_model(engine, crank, W)
     out = []
     for model in (with_rods(base, rod, flexible=False), with_rods(base, rod.stiffened(1e4))):
         res = integrate_drive(model, LoadDrive(0.12, 90.0), 0.1 * 4 * np.pi / W, np.pi / W / 180)
-        ds = dynamics_dataset(
-            model,
-            res.t,
-            res.q,
-            res.qd,
-            res.qdd,
-            angle=res.angle,
-            speed=res.speed,
-            acceleration=res.acceleration,
-        )
+        ds = drive_dataset(model, res)
         out.append((res.speed, ds["main_bearing_force"].values))
     (w_r, f_r), (w_f, f_f) = out
     # measured 2.2e-7 of the speed swing and 1.5e-5 of the peak bearing force

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dynamics_exudyn_model import _centred_weights, add_piston
+from dynamics_exudyn_model import _centred_weights, add_ffrf_body, add_piston
 from dynamics_rod_support import reduced_rod, with_rods
 from dynamics_support import synthetic_crank
 
@@ -37,7 +37,6 @@ BETA = 3e-6  # stiffness-proportional damping [s]: 2 % at the rod's first mode (
 
 
 def _exudyn_rod(model, k, ss, rb, K, M, cycles, steps_per_cycle):
-    import exudyn.FEM as efem
     import exudyn.itemInterface as eii
 
     cyl = model.cylinders[k]
@@ -78,17 +77,6 @@ def _exudyn_rod(model, k, ss, rb, K, M, cycles, steps_per_cycle):
     phi0 = float(st.rod_angle[0]) + th0
     phid0 = float(st.rod_angular_velocity[0]) + thd0
 
-    fem = efem.FEMinterface()
-    fem.nodes = {"Position": np.asarray(rb.nodes, dtype=float)}
-    fem.massMatrix = M.tocsr()
-    fem.stiffnessMatrix = K.tocsr()
-    fem.modeBasis = {"matrix": np.asarray(rb.displacement_modes)[:, keep], "type": "HCBmodes"}
-    cms = efem.ObjectFFRFreducedOrderInterface(
-        fem,
-        rigidBodyNodeType="NodeType.RotationRxyz",
-        roundMassMatrix=0.0,
-        roundStiffnessMatrix=0.0,
-    )
     se_nodes = np.asarray(rb.interfaces[ks].nodes)
     dofs = (3 * se_nodes[:, None] + np.arange(3)).ravel()
 
@@ -97,47 +85,19 @@ def _exudyn_rod(model, k, ss, rb, K, M, cycles, steps_per_cycle):
     ground = mbs.AddObject(eii.ObjectGround(referencePosition=[0, 0, 0]))
     n_ground = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0, 0, 0]))
     m_gc = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
-    n_frame = mbs.AddNode(
-        eii.NodeRigidBodyRxyz(
-            referenceCoordinates=[0.0] * 6,
-            initialCoordinates=[float(p[0, 0]), float(p[0, 1]), 0.0, 0.0, 0.0, phi0],
-            initialVelocities=[float(v[0, 0]), float(v[0, 1]), 0.0, 0.0, 0.0, phid0],
-        )
-    )
-    n_modal = mbs.AddNode(
-        eii.NodeGenericODE2(
-            numberOfODE2Coordinates=cms.nModes,
-            referenceCoordinates=[0.0] * cms.nModes,
-            initialCoordinates=list(z0),
-            initialCoordinates_t=list(zd0),
-        )
-    )
-
-    def container(a):
-        mc = exu.MatrixContainer()
-        mc.SetWithDenseMatrix(np.ascontiguousarray(a), useDenseMatrix=False)
-        return mc
-
-    body = mbs.AddObject(
-        eii.ObjectFFRFreducedOrder(
-            nodeNumbers=[n_frame, n_modal],
-            stiffnessMatrixReduced=container(cms.stiffnessMatrixReduced),
-            massMatrixReduced=container(cms.massMatrixReduced),
-            dampingMatrixReduced=container(BETA * cms.stiffnessMatrixReduced),
-            modeBasis=np.ascontiguousarray(cms.modeBasis[dofs]),
-            referencePositions=cms.xRef[dofs],
-            mass=cms.totalMass,
-            inertia=cms.inertiaLocal,
-            centerOfMass=cms.chiU,
-            mPsiTildePsi=cms.mPsiTildePsi,
-            mPsiTildePsiTilde=cms.mPsiTildePsiTilde,
-            mPhitTPsi=cms.mPhitTPsi,
-            mPhitTPsiTilde=cms.mPhitTPsiTilde,
-            mXRefTildePsi=cms.mXRefTildePsi,
-            mXRefTildePsiTilde=cms.mXRefTildePsiTilde,
-            computeFFRFterms=True,
-            visualization=eii.VObjectFFRF(show=False),
-        )
+    n_frame, n_modal, body = add_ffrf_body(
+        mbs,
+        rb.nodes,
+        K,
+        M,
+        np.asarray(rb.displacement_modes)[:, keep],
+        dofs,
+        (
+            [float(p[0, 0]), float(p[0, 1]), 0.0, 0.0, 0.0, phi0],
+            [float(v[0, 0]), float(v[0, 1]), 0.0, 0.0, 0.0, phid0],
+        ),
+        (z0, zd0),
+        lambda k_reduced: BETA * k_reduced,
     )
     # big end on our crankpin trajectory; out of plane held; rotation about z free
     # our crankpin trajectory as its own Fourier series (evaluating the full band-limited

@@ -19,13 +19,6 @@ W = 3800 * np.pi / 30
 
 
 @pytest.fixture(scope="module")
-def engine():
-    from cranktrain.spec import load_engine
-
-    return load_engine("three-cylinder")
-
-
-@pytest.fixture(scope="module")
 def reduced():
     return synthetic_crank()
 

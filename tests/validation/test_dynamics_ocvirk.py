@@ -27,13 +27,6 @@ FILM = {"clearance": 30e-6, "width": 0.02, "radius": RJ}
 
 
 @pytest.fixture(scope="module")
-def engine():
-    from cranktrain.spec import load_engine
-
-    return load_engine("three-cylinder")
-
-
-@pytest.fixture(scope="module")
 def body():
     from cranktrain.dynamics.multibody.bodies import body_from_reduced
 

@@ -505,62 +505,6 @@ class CrankTrainModel:
                 break
         return q[:, f]
 
-    def film_start(self, t0: float = 0.0, dt: float | None = None, max_eccentricity: float = 0.0):
-        """Initial free (q, q̇) for a model with film bearings: the quasi-static state of the
-        same crank train with the film journals held (rigid supports), each film journal at
-        rest in the block, placed on its support reaction's static short-bearing eccentricity
-        (:meth:`OcvirkBearing.static_eccentricity`) scaled down to at most
-        ``max_eccentricity`` (default 0: centred), with the shaft's quasi-static shape
-        recomputed around the journals.
-
-        The plain quasi-static state (q̇ = 0 in the turning frame) would make every journal
-        whirl synchronously in its bearing, where the π-film carries almost nothing.  Centred
-        journals pick their load up through the squeeze film within a few degrees; starting
-        near the clearance makes the first Newton iterations fail at usual steps.
-        """
-        import dataclasses
-
-        brs = tuple(
-            RigidSupport(b.reference, axial=b.axial_stiffness > 0)
-            if isinstance(b, OcvirkBearing)
-            else b
-            for b in self.bearings
-        )
-        held = dataclasses.replace(self, bearings=brs, _cache={})
-        b = self.body
-        if self.omega == 0:
-            q = held.expand(held.quasi_static([t0]))[0, self.free]
-            return q, np.zeros_like(q)
-        h = dt if dt is not None else 1e-3 * self.period
-        ts = np.array([t0 - h, t0, t0 + h])
-        qs = held.expand(held.quasi_static(ts))
-        z = np.zeros(self.n)
-        r = held.residual([t0], qs[1], z, z)[0]
-        R0 = self._rot(np.array([self.theta(t0)]))[0]
-        films = []
-        for br in self.bearings:
-            if not isinstance(br, OcvirkBearing):
-                continue
-            kx, ky = (b.dof_index(br.reference, c) for c in ("ux", "uy"))
-            if kx is None or ky is None:
-                raise SolverError(f"film bearing at {br.reference} needs physical coordinates")
-            load = -(R0 @ np.array([r[kx], r[ky]]))  # force of the journal on the bearing
-            e = br.static_eccentricity(load, self.omega)
-            eps = np.hypot(*e) / br.clearance
-            if eps > max_eccentricity:  # near the clearance the film is too stiff to start
-                e *= max_eccentricity / eps
-            films.append((kx, ky, e))
-        hf = held.free
-        for i, t in enumerate(ts):
-            R = self._rot(np.array([self.theta(t)]))[0]
-            for kx, ky, e in films:
-                qs[i, kx], qs[i, ky] = R.T @ e  # at rest in the block
-            for _ in range(2):  # the shaft's quasi-static shape with the journals displaced
-                rr = held.residual([t], qs[i], z, z)[0, hf]
-                _, _, Ke = held.linearisation([t], qs[i], z, z)
-                qs[i, hf] -= np.linalg.solve(Ke[0][np.ix_(hf, hf)], rr)
-        return qs[1, self.free], (qs[2, self.free] - qs[0, self.free]) / (2 * h)
-
     # ------------------------------------------------------------------ energy
     def energy(self, t, q, qd) -> np.ndarray:
         r"""Energy function of the model [J]: the crankshaft's Jacobi integral in the turning

@@ -27,11 +27,13 @@ peer, and its own model of rods/pistons would not be the one we verify against).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from cranktrain.dynamics.multibody.bearings import OcvirkBearing, RigidSupport
 from cranktrain.dynamics.multibody.model import CrankTrainModel
 from cranktrain.errors import SolverError
 from cranktrain.progress import progress
@@ -181,15 +183,72 @@ def _point_residual(model: CrankTrainModel, q: np.ndarray, qd: np.ndarray):
 def initial_state(model: CrankTrainModel, t0: float = 0.0, dt: float | None = None):
     """Rigid trajectory plus quasi-static deflection at ``t0``: free (q, q̇) with q̇ from a
     central difference of the quasi-static solution, so start-up transients stay small.
-    With film bearings: :meth:`~.model.CrankTrainModel.film_start` (journals centred)."""
+    With film bearings: :func:`film_start` (journals centred)."""
     if model._cache["film"]:
-        return model.film_start(t0, dt)
+        return film_start(model, t0, dt)
     if model.omega == 0:
         q = model.quasi_static([t0])[0]
         return q, np.zeros_like(q)
     h = dt if dt is not None else 1e-3 * model.period
     qs = model.quasi_static(np.array([t0 - h, t0, t0 + h]))
     return qs[1], (qs[2] - qs[0]) / (2 * h)
+
+
+def film_start(
+    model: CrankTrainModel, t0: float = 0.0, dt: float | None = None, max_eccentricity: float = 0.0
+):
+    """Initial free (q, q̇) for a model with film bearings: the quasi-static state of the
+    same crank train with the film journals held (rigid supports), each film journal at
+    rest in the block, placed on its support reaction's static short-bearing eccentricity
+    (:meth:`OcvirkBearing.static_eccentricity`) scaled down to at most
+    ``max_eccentricity`` (default 0: centred), with the shaft's quasi-static shape
+    recomputed around the journals.
+
+    The plain quasi-static state (q̇ = 0 in the turning frame) would make every journal
+    whirl synchronously in its bearing, where the π-film carries almost nothing.  Centred
+    journals pick their load up through the squeeze film within a few degrees; starting
+    near the clearance makes the first Newton iterations fail at usual steps.
+    """
+    brs = tuple(
+        RigidSupport(b.reference, axial=b.axial_stiffness > 0)
+        if isinstance(b, OcvirkBearing)
+        else b
+        for b in model.bearings
+    )
+    held = dataclasses.replace(model, bearings=brs, _cache={})
+    b = model.body
+    if model.omega == 0:
+        q = held.expand(held.quasi_static([t0]))[0, model.free]
+        return q, np.zeros_like(q)
+    h = dt if dt is not None else 1e-3 * model.period
+    ts = np.array([t0 - h, t0, t0 + h])
+    qs = held.expand(held.quasi_static(ts))
+    z = np.zeros(model.n)
+    r = held.residual([t0], qs[1], z, z)[0]
+    R0 = model._rot(np.array([model.theta(t0)]))[0]
+    films = []
+    for br in model.bearings:
+        if not isinstance(br, OcvirkBearing):
+            continue
+        kx, ky = (b.dof_index(br.reference, c) for c in ("ux", "uy"))
+        if kx is None or ky is None:
+            raise SolverError(f"film bearing at {br.reference} needs physical coordinates")
+        load = -(R0 @ np.array([r[kx], r[ky]]))  # force of the journal on the bearing
+        e = br.static_eccentricity(load, model.omega)
+        eps = np.hypot(*e) / br.clearance
+        if eps > max_eccentricity:  # near the clearance the film is too stiff to start
+            e *= max_eccentricity / eps
+        films.append((kx, ky, e))
+    hf = held.free
+    for i, t in enumerate(ts):
+        R = model._rot(np.array([model.theta(t)]))[0]
+        for kx, ky, e in films:
+            qs[i, kx], qs[i, ky] = R.T @ e  # at rest in the block
+        for _ in range(2):  # the shaft's quasi-static shape with the journals displaced
+            rr = held.residual([t], qs[i], z, z)[0, hf]
+            _, _, Ke = held.linearisation([t], qs[i], z, z)
+            qs[i, hf] -= np.linalg.solve(Ke[0][np.ix_(hf, hf)], rr)
+    return qs[1, model.free], (qs[2, model.free] - qs[0, model.free]) / (2 * h)
 
 
 def integrate(
