@@ -18,14 +18,22 @@ _STRESS_BLOCK = 256
 
 
 @functools.lru_cache(maxsize=2)
-def _body(rbody_path: str):
-    from cranktrain.dynamics.multibody.bodies import body_from_reduced
+def _reduced(rbody_path: str):
+    """The reduced body with the fillet stress rows only (a few % of the file), and the fillet
+    node ids."""
     from cranktrain.flex.reduction.rbody_file import read_node_sets, read_reduced_body
 
     sets = read_node_sets(rbody_path)
     fillet = np.unique(np.concatenate([v for k, v in sets.items() if k.startswith("fillet")]))
-    # the reduced matrices and the fillet stress rows: a few % of the file
-    body = body_from_reduced(read_reduced_body(rbody_path, recovery=False, stress_nodes=fillet))
+    return read_reduced_body(rbody_path, recovery=False, stress_nodes=fillet), fillet
+
+
+@functools.lru_cache(maxsize=2)
+def _body(rbody_path: str):
+    from cranktrain.dynamics.multibody.bodies import body_from_reduced
+
+    rb, fillet = _reduced(rbody_path)
+    body = body_from_reduced(rb)
     rows = np.nonzero(np.isin(body.stress_nodes, fillet))[0]
     return body, rows
 
@@ -33,9 +41,7 @@ def _body(rbody_path: str):
 @functools.lru_cache(maxsize=2)
 def _patches(rbody_path: str):
     """Node coordinates [m] and (name, kind, node coordinates) of every interface spider patch."""
-    from cranktrain.flex.reduction.rbody_file import read_reduced_body
-
-    rb = read_reduced_body(rbody_path, recovery=False, stress_nodes=np.zeros(0, dtype=int))
+    rb, _ = _reduced(rbody_path)
     return rb.nodes, tuple((i.name, i.kind, rb.nodes[i.nodes]) for i in rb.interfaces)
 
 

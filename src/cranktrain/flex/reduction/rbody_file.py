@@ -292,10 +292,6 @@ def _check(body: ReducedBody, path: Path) -> None:
         "reduced/frequencies": (body.frequencies.shape, (nq,)),
         "reduced/coordinate_names": ((len(body.coordinate_names),), (nq,)),
         "reduced/interface_map": (body.interface_map.shape, (6 * k, nq)),
-        "recovery/displacement_modes": (
-            (3 * n, nq) if body.displacement_modes is None else body.displacement_modes.shape,
-            (3 * n, nq),
-        ),
         "stress/modes": (body.stress_modes.shape, (ns, 6, nq)),
         "invariants/first_moment": (body.invariants.first_moment.shape, (3,)),
         "invariants/inertia": (body.invariants.inertia.shape, (3, 3)),
@@ -304,6 +300,8 @@ def _check(body: ReducedBody, path: Path) -> None:
         "invariants/inertia_first_order": (body.invariants.inertia_first_order.shape, (nq, 3, 3)),
         "invariants/modal_product": (body.invariants.modal_product.shape, (3, 3, nq, nq)),
     }
+    if body.displacement_modes is not None:  # None: read without them
+        expected["recovery/displacement_modes"] = (body.displacement_modes.shape, (3 * n, nq))
     if body.cells.ndim != 2 or body.cells.shape[1] != 10:
         raise ReducedBodyFileError(
             f"{path}: /mesh/cells has shape {body.cells.shape}, expected (m, 10)"
