@@ -1,4 +1,4 @@
-"""The process memory policy of ``cranktrain run`` (cranktrain.memory), in fresh processes."""
+"""The process memory policy of ``cranktrain`` (cranktrain.memory), in fresh processes."""
 
 import os
 import subprocess
@@ -43,14 +43,33 @@ def test_freed_blocks_stay_in_the_process():
 
 
 def test_local_dask_workers_get_the_policy():
-    from cranktrain.memory import KEEP_FREED_MEMORY_ENV
+    from cranktrain.memory import WORKER_MEMORY_ENV
     from cranktrain.study.parallel import dask_client
 
     def worker_setting():
         import os
 
-        return {k: os.environ.get(k) for k in KEEP_FREED_MEMORY_ENV}
+        from numpy._core.multiarray import _set_madvise_hugepage
+
+        return {k: os.environ.get(k) for k in WORKER_MEMORY_ENV}, _set_madvise_hugepage(False)
 
     with dask_client(workers=1) as client:
-        (setting,) = client.run(worker_setting).values()
-    assert setting == KEEP_FREED_MEMORY_ENV
+        ((setting, huge_pages),) = client.run(worker_setting).values()
+    assert setting == WORKER_MEMORY_ENV
+    assert huge_pages is False  # NumPy read the setting at start-up
+
+
+def test_every_command_avoids_huge_pages():
+    # switched on first (NumPy's Linux default); a cranktrain command switches it off
+    script = (
+        "from numpy._core.multiarray import _set_madvise_hugepage as s\n"
+        "from cranktrain.cli.main import main\n"
+        "s(True)\n"
+        "main(['example', '--list'])\n"
+        "print(s(True))"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NUMPY_MADVISE_HUGEPAGE"}
+    out = subprocess.run(
+        [sys.executable, "-c", script], check=True, capture_output=True, text=True, env=env
+    )
+    assert out.stdout.split()[-1] == "False"

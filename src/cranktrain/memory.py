@@ -1,22 +1,29 @@
-"""Process memory policy: keep freed memory for reuse instead of handing it back at once.
+"""Process memory policy: small pages for NumPy arrays, and freed memory kept for reuse.
 
-Why: on virtual machines that return freed guest memory to the host (free-page reporting, as on
-the 2-core machines this project is measured on), touching that memory again costs a host page
-fault.  Measured with ``np.ones`` of 1 GiB: 0.27 s right after the previous GiB was freed, 8.0 s
-five seconds later and 16.4 s twenty seconds later, against 0.16 s for memory the process kept.
-glibc gives every block above its mmap threshold (at most 32 MB) back to the kernel the moment
-it is freed, so a job that factorises, frees and factorises again, or allocates a few hundred MB
-per sweep speed, pays this again and again.
+Why: on virtual machines that hand freed guest memory back to the host (free-page reporting,
+as on the 2-core machines this project is measured on), memory the guest no longer holds costs
+a host page fault when it is first touched.  Measured by touching 1 GiB blocks one after the
+other in a fresh process, with small pages: 0.4 s per GiB for the first 3 GiB (free memory the
+guest still held), then 15-24 s per GiB; memory this process kept after freeing it: 0.16 s.
 
 :func:`keep_freed_memory` makes glibc's malloc serve every block from its heap
 (``M_MMAP_MAX = 0``) and never trim it (``M_TRIM_THRESHOLD`` unlimited): freed memory stays
-mapped and is reused, and the resident size stays near the peak until the process ends.
+mapped and is reused, and the resident size stays near the peak until the process ends
+(glibc's default hands every block above its mmap threshold, at most 32 MB, back to the kernel
+the moment it is freed, so a job that factorises, frees and factorises again pays twice).
 ``cranktrain run`` and its local Dask workers use it; the single-stage commands keep glibc's
 default, since their largest cases run close to the machine's memory.  :func:`reusable_bytes`
 is what the process holds free that way (the solver's memory check counts it as available).
 
-Written here because it is two ``mallopt`` calls and one ``mallinfo2`` call through ctypes; no
-library offers it.  Without glibc both functions do nothing.
+:func:`avoid_huge_pages`: NumPy asks for transparent huge pages (``madvise(MADV_HUGEPAGE)``)
+for every array above 4 MB.  A huge page needs 2 MB of contiguous free memory, which the guest
+rarely holds, so such requests take the slow path above: ``np.ones`` of 1 GiB took 14-15 s
+with huge pages against 0.4 s with small pages (``NUMPY_MADVISE_HUGEPAGE=0``), and a whole
+``cranktrain run`` of the three-cylinder engine at standard fidelity 311 s instead of 352 s.
+Every ``cranktrain`` command turns the request off; local Dask workers get the same setting.
+
+Written here because it is two ``mallopt`` calls, one ``mallinfo2`` call through ctypes and one
+NumPy switch; no library offers it.  Without glibc the malloc functions do nothing.
 """
 
 from __future__ import annotations
@@ -29,9 +36,13 @@ import functools
 _M_TRIM_THRESHOLD = -1
 _M_MMAP_MAX = -4
 
-#: Environment of new processes (e.g. Dask workers) with the same policy (glibc tunables read at
-#: start-up).
-KEEP_FREED_MEMORY_ENV = {"MALLOC_MMAP_MAX_": "0", "MALLOC_TRIM_THRESHOLD_": str(2**62)}
+#: Environment of new processes (e.g. Dask workers) with the same policy (glibc tunables and
+#: NumPy's huge-page switch, read at start-up).
+WORKER_MEMORY_ENV = {
+    "MALLOC_MMAP_MAX_": "0",
+    "MALLOC_TRIM_THRESHOLD_": str(2**62),
+    "NUMPY_MADVISE_HUGEPAGE": "0",
+}
 
 
 class _MallInfo2(ctypes.Structure):
@@ -73,6 +84,19 @@ def keep_freed_memory() -> bool:
         return False
     # the size_t trim threshold takes -1 as "unlimited"
     return bool(libc.mallopt(_M_MMAP_MAX, 0)) and bool(libc.mallopt(_M_TRIM_THRESHOLD, -1))
+
+
+def avoid_huge_pages() -> bool:
+    """Stop NumPy from asking for transparent huge pages for its large arrays (see the module
+    docstring); True when this NumPy has the switch."""
+    import numpy as np
+
+    core = getattr(np, "_core", None) or np.core
+    switch = getattr(core.multiarray, "_set_madvise_hugepage", None)
+    if switch is None:
+        return False
+    switch(False)
+    return True
 
 
 def reusable_bytes() -> int:

@@ -96,6 +96,10 @@ def test_changing_speeds_reuses_fe_stages(three_cylinder_run):
     assert stages["rigid"]["cached"] and not stages["rigid_sweep"]["cached"]
     sweep = xr.load_dataset(out / "rigid_sweep.nc")
     np.testing.assert_allclose(sweep["speed"].values, np.array([1500, 2500, 3500]) * math.pi / 30)
+    # the files in OUT are the cache entries themselves (hard links), the new sweep included
+    cached = {p.stat().st_ino for p in (out / "cache").glob("*.*")}
+    for name in ("modes.nc", "crankshaft.rbody.h5", "rigid_sweep.nc"):
+        assert (out / name).stat().st_ino in cached
 
 
 def test_opposed_piston_run(tmp_path):

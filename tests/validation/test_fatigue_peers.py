@@ -186,6 +186,9 @@ def test_equivalent_stresses_match_pylife():
     s[20:40] = 0.0  # zero tensor
     s[40:60, :3] = -50e6  # hydrostatic
     s[40:60, 3:] = 0.0
+    # hydrostatic offsets from -1.5 to 1.5 x the deviatoric size: every regime of the sign
+    # test (q >= p/2, q < -p/2 and the cubic in between)
+    s[60:1000, :3] += rng.uniform(-150e6, 150e6, size=(940, 1))
     args = [s[:, i] for i in range(6)]
     assert np.allclose(
         signed_von_mises(s), equistress.signed_mises_abs_max_principal(*args), rtol=1e-10, atol=1e-3

@@ -15,6 +15,7 @@ import sys
 
 from cranktrain import __version__
 from cranktrain.errors import CranktrainError
+from cranktrain.memory import avoid_huge_pages
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS = [
@@ -54,6 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    avoid_huge_pages()  # NumPy's huge-page requests are the slow path here (cranktrain.memory)
     try:
         status = args.func(args)
     except CranktrainError as exc:

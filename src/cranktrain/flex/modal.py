@@ -173,8 +173,9 @@ def solve_modes(
         f_shift = choice.shift_frequency if shift_frequency is None else shift_frequency
         sigma = np.sign(f_shift) * (2.0 * np.pi * f_shift) ** 2
         if sigma < 0:  # K - σM is SPD: size the Cholesky factor before computing it
-            shifted = _shifted(K, M, sigma)
-            factor = analyse(shifted)
+            # no name kept for K - σM: the factor holds its upper triangle, and the full
+            # matrix (0.5 GB at 576k DOF) is freed before the numeric factorisation
+            factor = analyse(_shifted(K, M, sigma))
             # the Lanczos basis and the shapes will live next to the factor (the matrices are
             # already allocated, so the available memory read below has them taken off)
             extra = 8.0 * n * (ncv + n_modes)

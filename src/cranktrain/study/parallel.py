@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
 from cranktrain.errors import CranktrainError
-from cranktrain.memory import KEEP_FREED_MEMORY_ENV
+from cranktrain.memory import WORKER_MEMORY_ENV
 
 
 @contextlib.contextmanager
@@ -49,10 +49,10 @@ def dask_client(
     # distributed sets MALLOC_TRIM_THRESHOLD_=65536 in new workers, which turns off glibc's
     # adaptive mmap threshold: every large NumPy temporary is then mmap'ed afresh (page faults;
     # measured 25 % more CPU on the design kernels).  Local workers keep the memory they free
-    # instead (cranktrain.memory).
+    # instead, and NumPy does not ask for huge pages there (cranktrain.memory).
     environ = {
         **dask.config.get("distributed.nanny.pre-spawn-environ", {}),
-        **KEEP_FREED_MEMORY_ENV,
+        **WORKER_MEMORY_ENV,
     }
     with (
         dask.config.set(

@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import json
 import math
+import os
 import platform
 import shutil
 import time
@@ -97,10 +98,21 @@ def _cached(
     shown = path
     if out_name is not None:
         shown = ctx.out_dir / out_name
-        with atomic_path(shown) as tmp:
-            shutil.copyfile(path, tmp)
+        _publish(path, shown)
     ctx.records.append(StageRecord(name, time.perf_counter() - t0, cached, shown))
     return result
+
+
+def _publish(source: Path, target: Path) -> None:
+    """Put the cached `source` at `target`, atomically: as a hard link (no second copy of the
+    file: writing the 650 MB reduced body again took 10 s at standard fidelity), or as a copy
+    where the file system cannot link."""
+    with atomic_path(target) as tmp:
+        tmp.unlink()
+        try:
+            os.link(source, tmp)
+        except OSError:
+            shutil.copyfile(source, tmp)
 
 
 def _stage(
