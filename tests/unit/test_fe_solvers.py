@@ -7,7 +7,7 @@ import pytest
 import scipy.sparse as sp
 
 from cranktrain.errors import SolverError
-from cranktrain.flex.solvers import PardisoFactor, choose_solver, factorize
+from cranktrain.flex.solvers import PardisoFactor, choose_solver, factorize, upper_triangle
 
 
 def _laplacian(n=400, shift=0.01):
@@ -129,3 +129,19 @@ def test_mass_operator_uses_the_scalar_mass_only_when_it_is_exact():
     other = M.tolil()
     other[1, 1] += 1.0  # y component differs from x
     assert isinstance(mass_operator(other.tocsr()), sp.csr_matrix)
+
+
+def test_upper_triangle_of_a_principal_submatrix_equals_scipy_slicing():
+    # reference: SciPy's fancy indexing and scipy.sparse.triu
+    rng = np.random.default_rng(3)
+    A = sp.random(400, 400, density=0.05, random_state=4, format="csr")
+    A = (A + A.T).tocsr()
+    index = np.sort(rng.choice(400, 250, replace=False))
+    for idx, ref in ((None, A), (index, A[index][:, index])):
+        got = upper_triangle(A, idx)
+        assert got.has_sorted_indices
+        assert abs(got - sp.triu(ref)).max() == 0 and got.nnz == sp.triu(ref).nnz
+    upper = upper_triangle(A)
+    assert np.shares_memory(upper_triangle(upper).data, upper.data)  # no copy
+    with pytest.raises(ValueError, match="increasing"):
+        upper_triangle(A, index[::-1])

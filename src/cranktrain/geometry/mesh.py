@@ -352,7 +352,10 @@ def read_mesh(path: str | os.PathLike, *, scale: float = 1.0) -> Mesh:
 def write_mesh(
     mesh: Mesh, path: str | os.PathLike, point_data: Mapping[str, np.ndarray] | None = None
 ) -> Path:
-    """Write `mesh` to ``.msh`` (gmsh 2.2 ascii), ``.vtu``, ``.inp`` or ``.bdf``, atomically."""
+    """Write `mesh` to ``.msh`` (gmsh 2.2 binary), ``.vtu``, ``.inp`` or ``.bdf``, atomically.
+
+    Binary ``.msh``: a 192k-node tet10 mesh took 0.16 s to write and 1.0 s to read, against
+    5.8 s and 5.3 s as text."""
     from cranktrain.results import atomic_path
 
     path = Path(path)
@@ -363,7 +366,7 @@ def write_mesh(
     kwargs = {}
     if fmt == "gmsh":
         m = _gmsh_physical(mesh)
-        kwargs = {"file_format": "gmsh22", "binary": False}
+        kwargs = {"file_format": "gmsh22", "binary": True}
     elif fmt == "nastran":
         m.point_sets = {}
         kwargs = {"file_format": "nastran"}
@@ -371,6 +374,10 @@ def write_mesh(
         if fmt in {"vtu", "vtk", "xdmf"}:
             m.point_sets = {}  # carried as the set:<name> point data (no meshio conversion notice)
         kwargs = {"file_format": fmt}
+        if fmt == "vtu":
+            # binary without zlib: 30 mode shapes of a 192k-node mesh took 0.8 s instead of
+            # 7.2 s for a 20 % larger file (field data hardly compresses)
+            kwargs["compression"] = None
     with atomic_path(path) as tmp:
         m.write(tmp, **kwargs)
     return path

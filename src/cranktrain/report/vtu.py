@@ -39,6 +39,8 @@ def write_modes_vtu(
         Largest displacement of each written field [m]; default 5 % of the mesh extent.
     raw : bool
         Also write the mass-normalised fields unscaled.
+
+    Fields are stored in single precision (7 significant digits).
     modes_to_write : iterable of int, optional
         0-based mode indices; default all.
     """
@@ -52,9 +54,10 @@ def write_modes_vtu(
         u = modes.shapes[:, i].reshape(mesh.n_nodes, 3)
         peak = np.abs(u).max()
         name = mode_field_name(i + 1, modes.frequencies[i], modes.mode_type[i])
-        data[name] = u * (scale_length / peak if peak > 0 else 0.0)
+        # single precision: fields to look at (half the file and the time to write it)
+        data[name] = (u * (scale_length / peak if peak > 0 else 0.0)).astype(np.float32)
         if raw:
-            data[name + "_raw"] = u
+            data[name + "_raw"] = u.astype(np.float32)
     return write_mesh(mesh, path, point_data=data)
 
 

@@ -39,7 +39,7 @@ from scipy.linalg import eigh
 
 from cranktrain.errors import SolverError
 from cranktrain.flex.reduction.interfaces import DOF_NAMES, Interface, SpiderSystem, spider_system
-from cranktrain.flex.solvers import mass_operator
+from cranktrain.flex.solvers import mass_operator, upper_triangle
 
 #: Number of rigid-body modes of a free 3-D body.
 N_RIGID = 6
@@ -223,7 +223,10 @@ def craig_bampton(
     n_i = free.size
     n_b = spiders.n_reference
     Tb = spiders.transform[:, n_i:]  # (3n, n_b): slave rows only
-    Kii = K[free][:, free]
+    if spiders.constraints.shape[0] or n_i < SMALL_SYSTEM:
+        Kii = K[free][:, free]
+    else:  # the Cholesky factor reads the upper triangle only (and ARPACK only the shape)
+        Kii = upper_triangle(K, free)
     Mii = M[free][:, free]
     Kib = (K @ Tb)[free]
     A = spiders.constraints
@@ -291,7 +294,10 @@ def craig_bampton(
 
 
 def _fixed_interface_modes(factor, Kii, Mii, n_i, n_c, n_modes, cutoff, tolerance):
-    """Lowest fixed-interface modes (mass-normalised) by shift-invert Lanczos at shift 0."""
+    """Lowest fixed-interface modes (mass-normalised) by shift-invert Lanczos at shift 0.
+
+    ARPACK's shift-invert mode applies only `factor` and ``M_ii``; of ``K_ii`` (which may be its
+    upper triangle alone) it reads the size."""
 
     def apply(b):
         b = np.asarray(b, dtype=float).ravel()
