@@ -106,7 +106,8 @@ def release_freed_memory() -> bool:
     A process under :func:`keep_freed_memory` holds its peak: 6.8 GB after the FE stages of a
     standard-fidelity run.  Memory just freed is still backed by the host for a few seconds,
     so processes started right after get it at the fast first-touch rate instead of the slow
-    one (the durability sweep of that run: 66 s with the memory released, 85-100 s without).
+    one.  The durability sweep of such runs (two fresh workers): 76-87 s in three runs with the
+    memory released, 85-102 s in three without; 66 s when the FE stages came from the cache.
     """
     libc = _libc()
     if libc is None or not hasattr(libc, "malloc_trim"):
