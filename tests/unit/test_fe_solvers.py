@@ -145,3 +145,7 @@ def test_upper_triangle_of_a_principal_submatrix_equals_scipy_slicing():
     assert np.shares_memory(upper_triangle(upper).data, upper.data)  # no copy
     with pytest.raises(ValueError, match="increasing"):
         upper_triangle(A, index[::-1])
+    with pytest.raises(ValueError, match="square"):
+        upper_triangle(A[:300])
+    with pytest.raises(SolverError, match="square"):
+        PardisoFactor(A[:300])

@@ -71,10 +71,12 @@ def upper_triangle(matrix, index: np.ndarray | None = None) -> sp.csr_matrix:
     ``A[index]``).  A matrix that is already upper triangular comes back as it is (no copy).
     """
     a = sp.csr_matrix(matrix)
+    n = a.shape[0]
+    if a.shape != (n, n):
+        raise ValueError(f"upper_triangle: matrix must be square, got {a.shape}")
     if not a.has_canonical_format:
         a = a.copy()
         a.sum_duplicates()  # also sorts the indices
-    n = a.shape[0]
     if index is None:
         size, pos = n, None
         rows = np.repeat(np.arange(n, dtype=a.indices.dtype), np.diff(a.indptr))
@@ -148,10 +150,10 @@ class PardisoFactor:
     ) -> None:
         if precision not in ("double", "single"):
             raise ValueError(f"precision must be 'double' or 'single', got {precision!r}")
+        if matrix.shape[0] != matrix.shape[1]:
+            raise SolverError(f"matrix must be square, got {matrix.shape}")
         upper = upper_triangle(matrix)
         n = upper.shape[0]
-        if upper.shape != (n, n):
-            raise SolverError(f"matrix must be square, got {matrix.shape}")
         if np.any(np.diff(upper.indptr) == 0):
             raise SolverError("matrix has an empty row (a DOF without stiffness or mass)")
         self.n = n
