@@ -13,7 +13,8 @@ mapped and is reused, and the resident size stays near the peak until the proces
 the moment it is freed, so a job that factorises, frees and factorises again pays twice).
 ``cranktrain run`` and its local Dask workers use it; the single-stage commands keep glibc's
 default, since their largest cases run close to the machine's memory.  :func:`reusable_bytes`
-is what the process holds free that way (the solver's memory check counts it as available).
+is what the process holds free that way (the solver's memory check counts it as available);
+:func:`release_freed_memory` hands it back when a local Dask cluster is started.
 
 :func:`avoid_huge_pages`: NumPy asks for transparent huge pages (``madvise(MADV_HUGEPAGE)``)
 for every array above 4 MB.  A huge page needs 2 MB of contiguous free memory, which the guest

@@ -39,10 +39,12 @@ def write_modes_vtu(
         Largest displacement of each written field [m]; default 5 % of the mesh extent.
     raw : bool
         Also write the mass-normalised fields unscaled.
-
-    Fields are stored in single precision (7 significant digits).
     modes_to_write : iterable of int, optional
         0-based mode indices; default all.
+
+    Notes
+    -----
+    Fields are stored in single precision (7 significant digits).
     """
     from cranktrain.geometry.mesh import write_mesh
 

@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
 from cranktrain.errors import CranktrainError
-from cranktrain.memory import WORKER_MEMORY_ENV
+from cranktrain.memory import WORKER_MEMORY_ENV, release_freed_memory
 
 
 @contextlib.contextmanager
@@ -54,6 +54,9 @@ def dask_client(
         **dask.config.get("distributed.nanny.pre-spawn-environ", {}),
         **WORKER_MEMORY_ENV,
     }
+    # what this process holds free (e.g. the FE stages' memory kept by `cranktrain run`) goes
+    # to the new workers while the host still backs it
+    release_freed_memory()
     with (
         dask.config.set(
             {

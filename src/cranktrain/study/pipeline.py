@@ -351,10 +351,9 @@ def stage_durability(ctx: RunContext) -> None:
     and fatigue safety factor at every speed, on Dask (per-speed files: resumable)."""
     if "reduced_body" not in ctx.objects:
         return
-    from cranktrain.memory import release_freed_memory
     from cranktrain.study.durability_sweep import speed_durability
     from cranktrain.study.parallel import dask_client
-    from cranktrain.study.sweep import run_sweep
+    from cranktrain.study.sweep import run_sweep, speed_file
 
     e, fid = ctx.engine, ctx.fidelity
     n_angles = round(e.cycle_angle / fid.resolution)
@@ -388,10 +387,8 @@ def stage_durability(ctx: RunContext) -> None:
         )
     )
     t0 = time.perf_counter()
-    todo = sum(not (folder / f"sweep-{s:.6f}.nc").exists() for s in speeds)
+    todo = sum(not speed_file(folder, "sweep", s).exists() for s in speeds)
     if todo > 1:
-        # the FE stages' memory, kept for reuse by this process, goes to the new workers
-        release_freed_memory()
         with dask_client(ctx.scheduler) as client:
             ds = run_sweep(task, speeds, folder, client=client, quiet=ctx.quiet)
     else:

@@ -223,14 +223,12 @@ def craig_bampton(
     n_i = free.size
     n_b = spiders.n_reference
     Tb = spiders.transform[:, n_i:]  # (3n, n_b): slave rows only
-    if spiders.constraints.shape[0] or n_i < SMALL_SYSTEM:
-        Kii = K[free][:, free]
-    else:  # the Cholesky factor reads the upper triangle only (and ARPACK only the shape)
-        Kii = upper_triangle(K, free)
-    Mii = M[free][:, free]
-    Kib = (K @ Tb)[free]
     A = spiders.constraints
     n_c = A.shape[0]
+    # a large Cholesky factor reads the upper triangle only (and ARPACK only the shape)
+    Kii = K[free][:, free] if n_c or n_i < SMALL_SYSTEM else upper_triangle(K, free)
+    Mii = M[free][:, free]
+    Kib = (K @ Tb)[free]
     if n_c:
         # scale the constraint rows to the stiffness (the multipliers absorb the factor):
         # unscaled, PARDISO's pivot perturbation costs 6 digits of accuracy
