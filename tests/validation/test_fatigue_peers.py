@@ -168,6 +168,19 @@ def test_random_signals_match_rainflow_and_pylife(seed):
     assert np.allclose(ours, np.array(_pylife_full_cycles(x)), rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_signals_with_plateaus_match_rainflow_and_pylife(seed):
+    # Rounded random walks hold flat stretches, repeated extremes and ties of the global
+    # maximum: the turning-point rules of the compiled count (plateaus take the previous slope,
+    # the first global maximum starts the block) against both peers' own reversal detection.
+    rng = np.random.default_rng(100 + seed)
+    x = np.cumsum(rng.normal(size=400)).round(0)
+    assert np.any(np.diff(x) == 0)
+    ours = np.array(_ours(x))
+    assert np.allclose(ours, np.array(_rainflow_full_cycles(x)), rtol=1e-12, atol=1e-12)
+    assert np.allclose(ours, np.array(_pylife_full_cycles(x)), rtol=1e-12, atol=1e-12)
+
+
 def test_vectorised_count_equals_one_by_one():
     rng = np.random.default_rng(11)
     x = rng.normal(size=(50, 120)).round(1)  # rounding makes plateaus and ties

@@ -15,6 +15,8 @@ Classic scalar equivalents
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from cranktrain.errors import FatigueDataError
@@ -182,25 +184,36 @@ def abs_max_principal(stress: np.ndarray) -> np.ndarray:
     return np.where(e[..., 0] >= -e[..., 2], e[..., 0], e[..., 2])
 
 
-def _von_mises_and_abs_max_sign(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """von Mises stress and whether ``σ₁ + σ₃ ≥ 0`` (the absolute-maximum principal stress is
-    not negative), without the eigenvalues.
+def _signed_von_mises_abs_max(s):  # pragma: no cover - compiled by numba
+    """von Mises stress of each row of `s` (n, 6), negative where ``σ₁ + σ₃ < 0`` (the
+    absolute-maximum principal stress is negative), without the eigenvalues.
 
     With the invariants of :func:`_invariants`, ``σ₁ + σ₃ = 2 q + 2 p cos(φ + π/3)`` and
     ``φ + π/3`` in ``[π/3, 2π/3]``.  So the sum is non-negative for ``q ≥ p/2``, negative for
     ``q < -p/2``, and in between exactly when ``cos 3φ ≥ 4 (q/p)³ - 3 (q/p)`` (the triple-angle
     formula applied to ``arccos(-q/p) - π/3``), i.e. ``det s' ≥ 8 q³ - 6 q p²`` with ``s'`` the
-    deviator.  No arccos or cosine per point (measured on a 256-node block of 720 angles: 15 ms
-    against 22 ms).
+    deviator.  One fused loop, compiled (numba): the NumPy form of the same arithmetic took
+    0.39 s of the 2.0 s of one durability-sweep speed (three-cylinder, standard fidelity).
     """
-    xx, yy, zz, xy, xz, yz = (s[..., i] for i in range(6))
-    q = (xx + yy + zz) / 3.0
-    dx, dy, dz = xx - q, yy - q, zz - q
-    p2 = (dx * dx + dy * dy + dz * dz + 2.0 * (xy * xy + xz * xz + yz * yz)) / 6.0
-    det = dx * (dy * dz - yz * yz) - xy * (xy * dz - yz * xz) + xz * (xy * yz - dy * xz)
-    p = np.sqrt(p2)
-    positive = (q >= 0.5 * p) | ((q >= -0.5 * p) & (det >= q * (8.0 * q * q - 6.0 * p2)))
-    return 3.0 * p, positive
+    out = np.empty(s.shape[0])
+    for i in range(s.shape[0]):
+        xx, yy, zz, xy, xz, yz = s[i, 0], s[i, 1], s[i, 2], s[i, 3], s[i, 4], s[i, 5]
+        q = (xx + yy + zz) / 3.0
+        dx, dy, dz = xx - q, yy - q, zz - q
+        p2 = (dx * dx + dy * dy + dz * dz + 2.0 * (xy * xy + xz * xz + yz * yz)) / 6.0
+        det = dx * (dy * dz - yz * yz) - xy * (xy * dz - yz * xz) + xz * (xy * yz - dy * xz)
+        p = np.sqrt(p2)
+        positive = (q >= 0.5 * p) or ((q >= -0.5 * p) and (det >= q * (8.0 * q * q - 6.0 * p2)))
+        out[i] = 3.0 * p if positive else -3.0 * p
+    return out
+
+
+@functools.cache
+def _compiled_signed_von_mises():
+    """:func:`_signed_von_mises_abs_max` compiled once per process (cached on disk by numba)."""
+    import numba
+
+    return numba.njit(cache=True, nogil=True)(_signed_von_mises_abs_max)
 
 
 def signed_von_mises(stress: np.ndarray, sign: str = "abs-max-principal") -> np.ndarray:
@@ -216,8 +229,8 @@ def signed_von_mises(stress: np.ndarray, sign: str = "abs-max-principal") -> np.
         vm = von_mises(s)
         ref = s[..., 0] + s[..., 1] + s[..., 2]
     elif sign == "abs-max-principal":
-        vm, positive = _von_mises_and_abs_max_sign(s)
-        return np.where(positive, vm, -vm)
+        flat = np.ascontiguousarray(s.reshape(-1, 6), dtype=float)
+        return _compiled_signed_von_mises()(flat).reshape(s.shape[:-1])
     else:
         raise FatigueDataError(f"sign must be 'abs-max-principal' or 'trace', got {sign!r}")
     return np.where(ref >= 0.0, vm, -vm)

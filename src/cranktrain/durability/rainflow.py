@@ -15,13 +15,16 @@ an extremum.  The periodic count used here (ASTM E1049-85 §5.4.4 note, Downing 
 Counting ``k`` repetitions of a block therefore gives exactly ``k`` times the cycles of one block.
 
 Hand-written, not delegated to ``rainflow`` or pyLife, because those count one signal per call
-in a Python/C loop, while a crankshaft assessment needs 10⁵-10⁶ nodes × tens of planes per
-speed.  Here the stack algorithm runs once over the *turning-point index*, with NumPy operating
-on all signals at every step.  The tests compare the cycles with both packages.
+in a Python/C loop, while a crankshaft assessment needs 10⁴-10⁶ nodes per speed.  The count is
+a sequential stack algorithm, so it is one small loop per signal compiled with numba: a NumPy
+version stepping all signals along the turning-point index at once took 0.57 s of the 2.4 s of
+one durability-sweep speed (three-cylinder, standard fidelity, profiled), this kernel 0.02 s.
+The tests compare the cycles with both packages.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,78 +61,75 @@ class Cycles:
         return Cycles(self.amplitude, self.mean, self.count * k)
 
 
-def _closed_turning_points_rotated(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """General path (plateaus allowed): rotate the samples first, then find turning points."""
-    n, T = x.shape
-    start = np.argmax(x, axis=1)
-    idx = (start[:, None] + np.arange(T + 1)[None, :]) % T
-    y = np.take_along_axis(x, idx, axis=1)  # (n, T+1), starts and ends at the maximum
-    s = np.sign(np.diff(y, axis=1))  # (n, T)
-    # forward-fill zero slopes (plateaus) with the previous non-zero slope
-    pos = np.where(s != 0, np.arange(T)[None, :], 0)
-    np.maximum.accumulate(pos, axis=1, out=pos)
-    s = np.take_along_axis(s, pos, axis=1)
-    s[s == 0] = -1.0  # leading plateau at the maximum: the signal can only go down from it
-    mask = np.ones((n, T + 1), dtype=bool)
-    mask[:, 1:T] = s[:, :-1] != s[:, 1:]
-    return _compact(y, mask)
+def _count_cycles(x):  # pragma: no cover - compiled by numba (its Python body is not traced)
+    """Periodic rainflow of each row of `x` (n, T): amplitudes and means (n, C), counts (n,).
 
-
-def _compact(y: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The masked entries of each row moved to the front, NaN-padded; and their counts."""
-    n = y.shape[0]
-    lengths = mask.sum(axis=1)
-    slot = np.cumsum(mask, axis=1) - 1
-    rows, cols = np.nonzero(mask)
-    points = np.full((n, max(1, int(lengths.max()))), np.nan)
-    points[rows, slot[rows, cols]] = y[rows, cols]
-    return points, lengths
-
-
-def closed_turning_points(history: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Turning points of each periodic signal, rotated to start and end at its global maximum.
-
-    Parameters
-    ----------
-    history : ndarray, shape (n, T)
-        ``n`` signals over one period of ``T`` samples (the last sample is *not* a repeat of the
-        first).
-
-    Returns
-    -------
-    points : ndarray, shape (n, L)
-        Turning points, NaN-padded after ``lengths[i]`` entries; ``points[i, 0]`` and
-        ``points[i, lengths[i]-1]`` are the global maximum.
-    lengths : ndarray of int, shape (n,)
+    Per signal: rotate to the first global maximum and close the block with it; turning points
+    (a zero slope takes the previous non-zero one, a leading plateau counts as falling); the
+    three-point stack rule, never on a triple holding the start point; the residue
+    ``[max, min, max]`` gives the last cycle.
     """
-    x = np.asarray(history, dtype=float)
-    n, _T = x.shape
-    # Fast path for signals without plateaus: turning points of the circular signal, found
-    # without moving the samples; only the (few) turning points are rotated afterwards.
-    s = np.sign(np.diff(x, axis=1, append=x[:, :1]))  # slope from sample i to i+1 (circular)
-    flat = np.any(s == 0, axis=1)
-    mask = s != np.roll(s, 1, axis=1)  # slope changes at sample i
-    tp, counts = _compact(x, mask)
-    out_len = counts + 1
-    L = int(out_len.max()) if n else 1
-    start = np.argmax(np.where(np.isnan(tp), -np.inf, tp), axis=1)
-    k = np.arange(L)[None, :]
-    idx = (start[:, None] + k) % np.maximum(counts, 1)[:, None]
-    points = np.take_along_axis(tp, np.minimum(idx, tp.shape[1] - 1), axis=1)
-    points = np.where(k < out_len[:, None], points, np.nan)
-    lengths = out_len
-    if np.any(flat):
-        rows = np.nonzero(flat)[0]
-        p2, l2 = _closed_turning_points_rotated(x[rows])
-        if p2.shape[1] > points.shape[1]:
-            points = np.pad(
-                points, ((0, 0), (0, p2.shape[1] - points.shape[1])), constant_values=np.nan
-            )
-        points[rows] = np.nan
-        points[rows, : p2.shape[1]] = p2
-        lengths = lengths.copy()
-        lengths[rows] = l2
-    return points, lengths
+    n, T = x.shape
+    points = np.empty((n, T + 1))
+    lengths = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        start = 0
+        for j in range(1, T):
+            if x[i, j] > x[i, start]:
+                start = j
+        points[i, 0] = x[i, start]
+        L = 1
+        last = 0.0  # last non-zero slope
+        before = 0.0  # slope of the previous step, after filling
+        for k in range(T):
+            d = x[i, (start + k + 1) % T] - x[i, (start + k) % T]
+            s = 1.0 if d > 0 else (-1.0 if d < 0 else last)
+            if d != 0:
+                last = s
+            if s == 0:
+                s = -1.0  # leading plateau at the maximum: the signal can only go down
+            if k > 0 and s != before:
+                points[i, L] = x[i, (start + k) % T]
+                L += 1
+            before = s
+        points[i, L] = x[i, start]
+        lengths[i] = L + 1
+    C = lengths.max() // 2 + 1 if n else 1
+    amp = np.zeros((n, C))
+    mean = np.zeros((n, C))
+    ncyc = np.zeros(n, dtype=np.int64)
+    stack = np.empty(T + 1)
+    for i in range(n):
+        top = 0
+        k = 0
+        for j in range(lengths[i]):
+            stack[top] = points[i, j]
+            top += 1
+            while top >= 4:
+                a, b, c = stack[top - 3], stack[top - 2], stack[top - 1]
+                if abs(c - b) < abs(b - a):
+                    break
+                amp[i, k] = 0.5 * abs(b - a)
+                mean[i, k] = 0.5 * (a + b)
+                k += 1
+                stack[top - 3] = c
+                top -= 2
+        if top != 3 and lengths[i] > 2:
+            raise AssertionError("periodic rainflow: residue not closed")
+        hi = stack[0]
+        lo = stack[1] if top == 3 else hi
+        amp[i, k] = 0.5 * (hi - lo)
+        mean[i, k] = 0.5 * (hi + lo)
+        ncyc[i] = k + 1
+    return amp, mean, ncyc
+
+
+@functools.cache
+def _compiled_count():
+    """:func:`_count_cycles` compiled once per process (and cached on disk by numba)."""
+    import numba
+
+    return numba.njit(cache=True, nogil=True)(_count_cycles)
 
 
 def periodic_rainflow(history: np.ndarray) -> Cycles:
@@ -160,60 +160,14 @@ def periodic_rainflow(history: np.ndarray) -> Cycles:
     if not np.all(np.isfinite(x)):
         raise FatigueDataError("stress history contains NaN or infinite values")
     lead = x.shape[:-1]
-    flat = x.reshape(-1, x.shape[-1])
-    n = flat.shape[0]
-    points, lengths = closed_turning_points(flat)
-    L = points.shape[1]
-    C = L // 2 + 1
-    amp = np.zeros((n, C))
-    mean = np.zeros((n, C))
-    ncyc = np.zeros(n, dtype=np.intp)
-    stack = np.empty((n, L))
-    top = np.zeros(n, dtype=np.intp)
-    every = np.arange(n)
-
-    def collapse(rows: np.ndarray) -> None:
-        # three-point rule on the top of each stack, never on a triple holding the start point
-        while rows.size:
-            rows = rows[top[rows] >= 4]
-            if not rows.size:
-                return
-            t = top[rows]
-            a = stack[rows, t - 3]
-            b = stack[rows, t - 2]
-            c = stack[rows, t - 1]
-            hit = np.abs(c - b) >= np.abs(b - a)
-            rows, a, b, c, t = rows[hit], a[hit], b[hit], c[hit], t[hit]
-            k = ncyc[rows]
-            amp[rows, k] = 0.5 * np.abs(b - a)
-            mean[rows, k] = 0.5 * (a + b)
-            ncyc[rows] = k + 1
-            stack[rows, t - 3] = c
-            top[rows] = t - 2
-
-    shortest = int(lengths.min())
-    for j in range(L):
-        active = every if j < shortest else every[j < lengths]
-        stack[active, top[active]] = points[active, j]
-        top[active] += 1
-        collapse(active)
-    # The sequence started and ended at its global maximum, so the residue is [max, min, max]
-    # (a constant signal leaves [max, max]): the max-to-min cycle, counted last.
-    if np.any((top != 3) & (lengths > 2)):  # pragma: no cover - see the module docstring
-        raise AssertionError("periodic rainflow: residue not closed")
-    hi = stack[:, 0]
-    lo = np.where(top == 3, stack[:, 1], hi)
-    k = ncyc
-    amp[every, k] = 0.5 * (hi - lo)
-    mean[every, k] = 0.5 * (hi + lo)
-    ncyc = k + 1
-    count = (np.arange(C)[None, :] < ncyc[:, None]).astype(float)
-    used = int(ncyc.max())
+    amp, mean, ncyc = _compiled_count()(np.ascontiguousarray(x.reshape(-1, x.shape[-1])))
+    used = int(ncyc.max()) if ncyc.size else 1
+    count = (np.arange(used)[None, :] < ncyc[:, None]).astype(float)
     shape = (*lead, used)
     return Cycles(
         amplitude=amp[:, :used].reshape(shape),
         mean=mean[:, :used].reshape(shape),
-        count=count[:, :used].reshape(shape),
+        count=count.reshape(shape),
     )
 
 
