@@ -15,10 +15,9 @@ Classic scalar equivalents
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 
+from cranktrain.compiled import jit
 from cranktrain.errors import FatigueDataError
 
 #: Voigt order of the six stress components on the last axis.
@@ -184,6 +183,7 @@ def abs_max_principal(stress: np.ndarray) -> np.ndarray:
     return np.where(e[..., 0] >= -e[..., 2], e[..., 0], e[..., 2])
 
 
+@jit
 def _signed_von_mises_abs_max(s):  # pragma: no cover - compiled by numba
     """von Mises stress of each row of `s` (n, 6), negative where ``σ₁ + σ₃ < 0`` (the
     absolute-maximum principal stress is negative), without the eigenvalues.
@@ -208,14 +208,6 @@ def _signed_von_mises_abs_max(s):  # pragma: no cover - compiled by numba
     return out
 
 
-@functools.cache
-def _compiled_signed_von_mises():
-    """:func:`_signed_von_mises_abs_max` compiled once per process (cached on disk by numba)."""
-    import numba
-
-    return numba.njit(cache=True, nogil=True)(_signed_von_mises_abs_max)
-
-
 def signed_von_mises(stress: np.ndarray, sign: str = "abs-max-principal") -> np.ndarray:
     """von Mises stress with the sign of the absolute-maximum principal stress or of the trace.
 
@@ -230,7 +222,8 @@ def signed_von_mises(stress: np.ndarray, sign: str = "abs-max-principal") -> np.
         ref = s[..., 0] + s[..., 1] + s[..., 2]
     elif sign == "abs-max-principal":
         flat = np.ascontiguousarray(s.reshape(-1, 6), dtype=float)
-        return _compiled_signed_von_mises()(flat).reshape(s.shape[:-1])
+        vm = _signed_von_mises_abs_max(flat).reshape(s.shape[:-1])
+        return vm.astype(s.dtype, copy=False)  # float32 in, float32 out
     else:
         raise FatigueDataError(f"sign must be 'abs-max-principal' or 'trace', got {sign!r}")
     return np.where(ref >= 0.0, vm, -vm)

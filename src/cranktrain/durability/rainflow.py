@@ -24,11 +24,11 @@ The tests compare the cycles with both packages.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
 
+from cranktrain.compiled import jit
 from cranktrain.errors import FatigueDataError
 
 
@@ -61,6 +61,7 @@ class Cycles:
         return Cycles(self.amplitude, self.mean, self.count * k)
 
 
+@jit
 def _count_cycles(x):  # pragma: no cover - compiled by numba (its Python body is not traced)
     """Periodic rainflow of each row of `x` (n, T): amplitudes and means (n, C), counts (n,).
 
@@ -124,14 +125,6 @@ def _count_cycles(x):  # pragma: no cover - compiled by numba (its Python body i
     return amp, mean, ncyc
 
 
-@functools.cache
-def _compiled_count():
-    """:func:`_count_cycles` compiled once per process (and cached on disk by numba)."""
-    import numba
-
-    return numba.njit(cache=True, nogil=True)(_count_cycles)
-
-
 def periodic_rainflow(history: np.ndarray) -> Cycles:
     """Rainflow count of periodic signals (one block each), vectorised over leading axes.
 
@@ -160,7 +153,7 @@ def periodic_rainflow(history: np.ndarray) -> Cycles:
     if not np.all(np.isfinite(x)):
         raise FatigueDataError("stress history contains NaN or infinite values")
     lead = x.shape[:-1]
-    amp, mean, ncyc = _compiled_count()(np.ascontiguousarray(x.reshape(-1, x.shape[-1])))
+    amp, mean, ncyc = _count_cycles(np.ascontiguousarray(x.reshape(-1, x.shape[-1])))
     used = int(ncyc.max()) if ncyc.size else 1
     count = (np.arange(used)[None, :] < ncyc[:, None]).astype(float)
     shape = (*lead, used)
