@@ -108,27 +108,54 @@ def test_single_precision_solve_near_an_eigenvalue_switches_to_gmres_refinement(
 
 
 def test_mass_operator_uses_the_scalar_mass_only_when_it_is_exact():
-    """``M = M_s ⊗ I₃`` (node-major DOFs) is multiplied through ``M_s``; any other matrix is
-    returned as it is.  Reference: the sparse product ``M @ x``."""
-    import scipy.sparse.linalg as spla
-
+    """``M = M_s ⊗ I₃`` (node-major DOFs) is multiplied through ``M_s``; any other matrix as it
+    is.  Reference: SciPy's sparse product ``M @ x``."""
     from cranktrain.flex.solvers import mass_operator
 
     rng = np.random.default_rng(3)
     Ms = sp.random(50, 50, density=0.1, random_state=4) + sp.identity(50)
     Ms = (Ms + Ms.T).tocsr()
     M = sp.kron(Ms, sp.identity(3)).tocsr()
-    op = mass_operator(M)
-    assert isinstance(op, spla.LinearOperator)
-    x = rng.standard_normal((150, 4))
-    np.testing.assert_allclose(op @ x, M @ x, rtol=1e-14, atol=1e-14)
-    np.testing.assert_allclose(op @ x[:, 0], M @ x[:, 0], rtol=1e-14, atol=1e-14)
     coupled = M.tolil()
     coupled[0, 1] = coupled[1, 0] = 0.1  # couples two components: not separable
-    assert isinstance(mass_operator(coupled.tocsr()), sp.csr_matrix)
     other = M.tolil()
     other[1, 1] += 1.0  # y component differs from x
-    assert isinstance(mass_operator(other.tocsr()), sp.csr_matrix)
+    x = rng.standard_normal((150, 4))
+    for matrix, scalar in [(M, True), (coupled.tocsr(), False), (other.tocsr(), False)]:
+        op = mass_operator(matrix)
+        assert op.scalar is scalar
+        for v in (x, x[:, 0], np.asfortranarray(x)):
+            np.testing.assert_allclose(op @ v, matrix @ v, rtol=1e-14, atol=1e-14)
+
+
+def test_threaded_sparse_product_equals_scipy():
+    """:class:`SparseProduct` (MKL's threaded sparse BLAS) against SciPy's single-threaded
+    product, for vectors and C- and Fortran-ordered blocks, rectangular and unsorted CSR
+    matrices; the result keeps the block's layout (round-off: 1e-14)."""
+    from cranktrain.flex.sparse_products import SparseProduct, matmul, mkl_library
+
+    assert mkl_library() is not None  # pypardiso's MKL: the threaded path is the one tested
+    rng = np.random.default_rng(5)
+    A = sp.random(300, 200, density=0.05, random_state=6, format="csr")
+    unsorted = A.copy()
+    unsorted.indices = unsorted.indices.copy()
+    for i in range(unsorted.shape[0]):  # reverse each row's entries
+        lo, hi = unsorted.indptr[i], unsorted.indptr[i + 1]
+        unsorted.indices[lo:hi] = unsorted.indices[lo:hi][::-1]
+        unsorted.data[lo:hi] = unsorted.data[lo:hi][::-1]
+    unsorted.has_sorted_indices = False
+    X = rng.standard_normal((200, 7))
+    for matrix in (A, unsorted, A.tocsc()):
+        with SparseProduct(matrix, calls=10, columns=7) as product:
+            assert product._handle is not None
+            for v in (X, np.asfortranarray(X), X[:, 2], X[:, :0]):
+                y = product @ v
+                np.testing.assert_allclose(y, A @ v, rtol=1e-14, atol=1e-14)
+                assert y.shape == (300, *v.shape[1:])
+            assert (product @ np.asfortranarray(X)).flags.f_contiguous
+        np.testing.assert_allclose(matmul(matrix, X), A @ X, rtol=1e-14, atol=1e-14)
+    with pytest.raises(ValueError, match="cannot multiply"):
+        SparseProduct(A) @ np.ones(300)
 
 
 def test_upper_triangle_of_a_principal_submatrix_equals_scipy_slicing():

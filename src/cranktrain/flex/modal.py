@@ -34,6 +34,7 @@ import scipy.sparse.linalg as spla
 
 from cranktrain.errors import MeshError, SolverError
 from cranktrain.flex.solvers import choose_solver, factorize, mass_operator
+from cranktrain.flex.sparse_products import matmul
 from cranktrain.geometry.mesh import Mesh
 
 #: Energy shares in a classification, in this order.
@@ -217,7 +218,7 @@ def solve_modes(
     order = np.argsort(vals)
     vals, vecs = vals[order], vecs[:, order]
     # M-normalise (eigsh does, to its tolerance) and fix signs for reproducibility
-    norms = np.sqrt(np.einsum("ik,ik->k", vecs, M @ vecs))
+    norms = np.sqrt(np.einsum("ik,ik->k", vecs, matmul(M, vecs)))
     vecs = vecs / norms
     big = np.argmax(np.abs(vecs), axis=0)
     vecs *= np.sign(vecs[big, np.arange(vecs.shape[1])])
@@ -298,13 +299,13 @@ def classify(
     lumped = diag * (total / diag.sum())
     cg = (lumped @ mesh.nodes) / total if center is None else np.asarray(center)
     R = rigid_body_vectors(mesh.nodes, cg)
-    MR = M @ R
+    MR = matmul(M, R)
     # rigid subspace projection (M-orthonormalise R)
     G = R.T @ MR
     L = np.linalg.cholesky(G)
     Q = np.linalg.solve(L, MR.T)  # rows: M-orthonormal rigid basis, applied as Q @ phi
     proj = Q @ shapes  # (6, k)
-    Mphi = M @ shapes
+    Mphi = matmul(M, shapes)
     rigid_fraction = np.sum(proj**2, axis=0) / np.einsum("ik,ik->k", shapes, Mphi)
     gamma = R.T @ Mphi  # participation factors (6, k)
     effective = (gamma**2).T  # with mass-normalised shapes: effective mass/inertia

@@ -370,27 +370,46 @@ class SuperLUFactor:
         self.free()
 
 
-def mass_operator(M: sp.spmatrix) -> sp.spmatrix | spla.LinearOperator:
-    """``M`` for the Lanczos products ``M x``: when ``M`` is a scalar mass repeated on the three
-    displacement components (tet10 consistent mass, node-major DOFs: ``M = M_s ⊗ I₃``), a
-    LinearOperator that multiplies the scalar mass with the (nodes, 3) array, reading a third
-    of the entries (197k nodes: 0.035 instead of 0.042 s per product alone, and less memory
-    traffic next to the factor); otherwise ``M`` itself."""
+def mass_operator(M: sp.spmatrix, *, calls: int = 200) -> spla.LinearOperator:
+    """``M`` for the Lanczos products ``M x``, threaded (:mod:`cranktrain.flex.sparse_products`).
+
+    When ``M`` is a scalar mass repeated on the three displacement components (tet10
+    consistent mass, node-major DOFs: ``M = M_s ⊗ I₃``), the operator multiplies the scalar
+    mass with the (nodes, 3) array, reading a third of the entries; otherwise ``M`` itself.
+    Measured on the 192k-node crankshaft, 2 cores: 5.4 ms per product against 21 ms for SciPy's
+    product with the scalar mass and 30 ms with ``M``.  `calls`: expected number of products
+    (an eigen-solve of 30 modes takes about 180).  The attribute ``scalar`` tells which form
+    was taken.
+    """
+    from cranktrain.flex.sparse_products import SparseProduct
+
     M = sp.csr_matrix(M)
     n = M.shape[0]
-    if n % 3 or M.nnz % 3:
-        return M
-    scalar = M[0::3, 0::3].tocsr()
-    if 3 * scalar.nnz != M.nnz or (M[1::3, 1::3] != scalar).nnz or (M[2::3, 2::3] != scalar).nnz:
-        return M
+    scalar = None
+    if n % 3 == 0 and M.nnz % 3 == 0:
+        scalar = M[0::3, 0::3].tocsr()
+        if (
+            3 * scalar.nnz != M.nnz
+            or (M[1::3, 1::3] != scalar).nnz
+            or (M[2::3, 2::3] != scalar).nnz
+        ):
+            scalar = None
+    if scalar is None:
+        product = SparseProduct(M, calls=calls)
 
-    def matmat(x):
-        x = np.asarray(x, dtype=float)
-        k = 1 if x.ndim == 1 else x.shape[1]
-        y = scalar @ x.reshape(n // 3, 3 * k)
-        return y.reshape(x.shape)
+        def matmat(x):
+            return product @ x
+    else:
+        product = SparseProduct(scalar, calls=calls, columns=3)
 
-    return spla.LinearOperator((n, n), matvec=matmat, matmat=matmat, dtype=np.float64)
+        def matmat(x):
+            x = np.ascontiguousarray(x, dtype=np.float64)
+            k = 1 if x.ndim == 1 else x.shape[1]
+            return (product @ x.reshape(n // 3, 3 * k)).reshape(x.shape)
+
+    op = spla.LinearOperator((n, n), matvec=matmat, matmat=matmat, dtype=np.float64)
+    op.scalar = scalar is not None
+    return op
 
 
 @dataclass(frozen=True)

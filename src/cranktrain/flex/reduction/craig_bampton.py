@@ -40,6 +40,7 @@ from scipy.linalg import eigh
 from cranktrain.errors import SolverError
 from cranktrain.flex.reduction.interfaces import DOF_NAMES, Interface, SpiderSystem, spider_system
 from cranktrain.flex.solvers import mass_operator, upper_triangle
+from cranktrain.flex.sparse_products import matmul
 
 #: Number of rigid-body modes of a free 3-D body.
 N_RIGID = 6
@@ -259,8 +260,8 @@ def craig_bampton(
     tb = sp.coo_matrix(Tb)
     tb.sum_duplicates()
     U[tb.row, tb.col] += tb.data  # the slave rows, without a dense (3 n, n_b) copy of Tb
-    Kr = U.T @ (K @ U)
-    Mr = U.T @ (M @ U)
+    Kr = U.T @ matmul(K, U)
+    Mr = U.T @ matmul(M, U)
     Kr = 0.5 * (Kr + Kr.T)
     Mr = 0.5 * (Mr + Mr.T)
     B = np.hstack([np.eye(n_b), np.zeros((n_b, n_m))])
@@ -341,7 +342,7 @@ def _fixed_interface_modes(factor, Kii, Mii, n_i, n_c, n_modes, cutoff, toleranc
     order = np.argsort(lam)
     lam, vec = lam[order], vec[:, order]
     # mass-normalise and fix the sign (largest component positive) for reproducibility
-    vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, Mii @ vec))
+    vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, mass_op @ vec))
     idx = np.argmax(np.abs(vec), axis=0)
     vec = vec * np.sign(vec[idx, np.arange(vec.shape[1])])
     return vec, lam

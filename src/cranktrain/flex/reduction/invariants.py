@@ -35,6 +35,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from cranktrain.errors import SolverError
+from cranktrain.flex.sparse_products import matmul
 
 _EPS = np.zeros((3, 3, 3))
 _EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
@@ -134,7 +135,7 @@ def inertia_invariants(
     first = msx.sum(axis=0)
     xx = x.T @ msx  # (3, 3): int rho x_i x_j
     inertia = np.trace(xx) * np.eye(3) - xx
-    msphi = (ms @ phi.reshape(n, 3 * n_q)).reshape(n, 3, n_q)
+    msphi = matmul(ms, phi.reshape(n, 3 * n_q)).reshape(n, 3, n_q)
     s = msphi.sum(axis=0)  # (3, n_q)
     p = np.einsum("ni,njk->ijk", x, msphi)  # int rho x_i phi_j,k
     r = np.einsum("aij,ijk->ak", _EPS, p)
