@@ -131,7 +131,7 @@ def test_mass_operator_uses_the_scalar_mass_only_when_it_is_exact():
 def test_threaded_sparse_product_equals_scipy():
     """:class:`SparseProduct` (MKL's threaded sparse BLAS) against SciPy's single-threaded
     product, for vectors and C- and Fortran-ordered blocks, rectangular and unsorted CSR
-    matrices; the result keeps the block's layout (round-off: 1e-14)."""
+    matrices (round-off: 1e-14)."""
     from cranktrain.flex.sparse_products import SparseProduct, matmul, mkl_library
 
     assert mkl_library() is not None  # pypardiso's MKL: the threaded path is the one tested
@@ -152,7 +152,6 @@ def test_threaded_sparse_product_equals_scipy():
                 y = product @ v
                 np.testing.assert_allclose(y, A @ v, rtol=1e-14, atol=1e-14)
                 assert y.shape == (300, *v.shape[1:])
-            assert (product @ np.asfortranarray(X)).flags.f_contiguous
         np.testing.assert_allclose(matmul(matrix, X), A @ X, rtol=1e-14, atol=1e-14)
     with pytest.raises(ValueError, match="cannot multiply"):
         SparseProduct(A) @ np.ones(300)

@@ -376,8 +376,8 @@ def mass_operator(M: sp.spmatrix, *, calls: int = 200) -> spla.LinearOperator:
     When ``M`` is a scalar mass repeated on the three displacement components (tet10
     consistent mass, node-major DOFs: ``M = M_s ⊗ I₃``), the operator multiplies the scalar
     mass with the (nodes, 3) array, reading a third of the entries; otherwise ``M`` itself.
-    Measured on the 192k-node crankshaft, 2 cores: 5.4 ms per product against 21 ms for SciPy's
-    product with the scalar mass and 30 ms with ``M``.  `calls`: expected number of products
+    Measured on the 192k-node crankshaft, 2 cores: 5-10 ms per product against 21-34 ms for
+    SciPy's product with the scalar mass and 31 ms with ``M``.  `calls`: expected number of products
     (an eigen-solve of 30 modes takes about 180).  The attribute ``scalar`` tells which form
     was taken.
     """

@@ -6,8 +6,9 @@ reduction multiplies the stiffness and the mass with the whole basis; the 2-core
 project is measured on then leave one core idle.  MKL's inspector-executor sparse BLAS
 (``mkl_sparse_d_mm``) runs the same product on all cores.  MKL is already loaded for PARDISO
 (through :mod:`pypardiso`), so this costs no dependency.  Measured on the 192k-node crankshaft
-(scalar consistent mass, 5.0M nonzeros, 2 cores): 5.4 ms against SciPy's 21 ms for one
-(nodes, 3) vector, and 105 against 543 ms for 30 of them.
+(scalar consistent mass, 5.0M nonzeros, 2 cores; ``benchmarks/sparse_products.py``): 5-10 ms
+against SciPy's 21-34 ms for one vector, 145-179 ms against 662-723 ms for 30 of them, and
+0.77 s against 2.5 s for the stiffness (45M nonzeros) times the reduction's 84 basis vectors.
 
 Written here because it is four MKL calls through ctypes (create, hint, optimise, multiply),
 as :class:`cranktrain.flex.solvers.PardisoFactor` is for PARDISO; no maintained Python package
@@ -30,7 +31,6 @@ _MATRIX_TYPE_GENERAL = 20
 _FILL_MODE_FULL = 42
 _DIAG_NON_UNIT = 50
 _ROW_MAJOR = 101
-_COLUMN_MAJOR = 102
 
 
 class _Descr(ctypes.Structure):
@@ -86,9 +86,9 @@ class SparseProduct:
 
     Notes
     -----
-    C-ordered arrays are multiplied in row-major layout and Fortran-ordered ones in column-
-    major layout, without copies; the result has the layout of `x`.  Call :meth:`close` (or
-    use a ``with`` block) to release MKL's handle early.
+    The product is row-major: a Fortran-ordered `x` is copied to C order first, and the
+    result is C-ordered.  Call :meth:`close` (or use a ``with`` block) to release MKL's handle
+    early.
     """
 
     def __init__(self, matrix, *, calls: int = 0, columns: int = 1) -> None:
@@ -132,16 +132,13 @@ class SparseProduct:
         if self._handle is None or x.size == 0:
             return np.asarray(self._scipy @ x)
         k = 1 if x.ndim == 1 else x.shape[1]
-        if x.ndim == 2 and not x.flags.c_contiguous and x.flags.f_contiguous:
-            y = np.empty((m, k), order="F")
-            layout, ldx, ldy = _COLUMN_MAJOR, n, m
-        else:
-            x = np.ascontiguousarray(x)
-            y = np.empty((m,) if x.ndim == 1 else (m, k))
-            layout, ldx, ldy = _ROW_MAJOR, k, k
+        # row-major only: MKL's column-major product took 2.4 s against 0.78 s for the same
+        # (576k, 84) block (measured), far more than the copy
+        x = np.ascontiguousarray(x)
+        y = np.empty((m,) if x.ndim == 1 else (m, k))
         status = self._lib.mkl_sparse_d_mm(
-            _NON_TRANSPOSE, 1.0, self._handle, _GENERAL, layout, x.ctypes.data, k, ldx, 0.0,
-            y.ctypes.data, ldy,
+            _NON_TRANSPOSE, 1.0, self._handle, _GENERAL, _ROW_MAJOR, x.ctypes.data, k, k, 0.0,
+            y.ctypes.data, k,
         )  # fmt: skip
         if status != 0:  # pragma: no cover - MKL refused the product: SciPy does it
             return np.asarray(self._scipy @ x)
