@@ -326,7 +326,12 @@ def _fixed_interface_modes(factor, Kii, Mii, n_i, n_c, n_modes, cutoff, toleranc
             OPinv=op,
             v0=v0,
             tol=tolerance,
-            ncv=min(limit, max(2 * k + 1, k + 20)),
+            # 1.5 k Lanczos vectors, not ARPACK's customary 2 k: the clustered fixed-interface
+            # spectrum needs restarts either way (94 solves for 30 modes of the 192k-node
+            # crankshaft with 45 or 61 vectors), and the smaller basis costs less to keep
+            # orthogonal: 52.5 and 52.0 s against 56.9 and 55.1 s, alternating on one factor
+            # (35 vectors: 134 solves, 76 s)
+            ncv=min(limit, max(k + 15, (3 * k) // 2)),
         )
     else:
         target = (2 * np.pi * cutoff) ** 2
