@@ -254,11 +254,21 @@ def test_damped_resonance_is_reported_without_warning(resonance):
 
 @pytest.mark.slow
 def test_resonant_response_follows_the_undamped_amplification():
-    """Undamped mode, harmonic below resonance at r = 0.995 and 0.998: its modal amplitude grows
-    as ``1 / (1 - r^2)`` (ratio 2.496; measured 2.528), the textbook law behind the
-    grid-dependent collapse.
-    Tolerance 3 %: the forcing changes with the speed (inertia forces ~ omega^2: 0.6 %) and
-    the periodic rod inertia couples neighbouring harmonics."""
+    """Undamped mode, harmonic below resonance at r = 0.98, 0.99, 0.995 and 0.998 of the
+    cycle-averaged natural frequency: its modal amplitude follows the textbook law
+    ``1 / |1 - (r / r0)^2|`` of one undamped resonance, the law behind the grid-dependent
+    collapse.
+
+    r0 is fitted from the outer pair (0.98, 0.998); the law must then predict the inner
+    pairs' amplitude ratios within 3 % (the forcing changes with the speed: inertia forces
+    ~ omega^2, by 0.6-2 % between the speeds of a pair).  Measured: r0 = 0.99873, ratios
+    within 0.6-1.6 %.  The
+    resonance of the periodic system sits 0.13 % below the averaged-tangent frequency (the rod
+    inertia varies over the cycle and couples neighbouring harmonics): r0 must be within
+    0.2 % of 1.  Fixed 48 harmonics, and the FFT normalised by the sample count (an
+    unnormalised one scales with 2H + 1, which differs between adaptive solutions)."""
+    from scipy.optimize import brentq
+
     from cranktrain.durability.resonance import averaged_tangent
     from cranktrain.dynamics.multibody.bodies import body_from_reduced
     from cranktrain.dynamics.multibody.engine_model import crank_train_model
@@ -269,13 +279,21 @@ def test_resonant_response_follows_the_undamped_amplification():
     fb = body_from_reduced(body)
     engine = load_engine("three-cylinder")
     amplitude = {}
-    for r in (0.995, 0.998):
+    for r in (0.98, 0.99, 0.995, 0.998):
         w, _ = _resonant_speed(fb, engine, HARMONIC, r)
         model = crank_train_model(engine, fb, w)
-        ss = periodic_steady_state(model, cycle_angle=engine.cycle_angle, harmonics=12)
+        ss = periodic_steady_state(
+            model, cycle_angle=engine.cycle_angle, harmonics=48, adaptive=False
+        )
         Mb, _, Kb = averaged_tangent(model, ss)
         _, phi = eigh(0.5 * (Kb + Kb.T), 0.5 * (Mb + Mb.T))
-        F = np.fft.rfft(ss.q[:, model.free], axis=0)[HARMONIC]
+        F = np.fft.rfft(ss.q[:, model.free], axis=0)[HARMONIC] / len(ss.q)
         amplitude[r] = abs(phi[:, 0] @ Mb @ F)
-    expected = (1 - 0.995**2) / (1 - 0.998**2)
-    assert amplitude[0.998] / amplitude[0.995] == pytest.approx(expected, rel=0.03)
+
+    def law(r0, a, b):  # amplitude ratio b / a of one undamped resonance at r0
+        return abs(1 - (a / r0) ** 2) / abs(1 - (b / r0) ** 2)
+
+    r0 = brentq(lambda x: law(x, 0.98, 0.998) - amplitude[0.998] / amplitude[0.98], 0.9981, 1.05)
+    assert r0 == pytest.approx(1.0, abs=2e-3)
+    for a, b in [(0.98, 0.99), (0.99, 0.995), (0.995, 0.998)]:
+        assert amplitude[b] / amplitude[a] == pytest.approx(law(r0, a, b), rel=0.03)
