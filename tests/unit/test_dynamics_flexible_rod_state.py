@@ -76,7 +76,10 @@ def test_rod_tangent_blocks_match_finite_differences_of_the_residual(rod):
     cols = np.concatenate([pin, idx])  # the crankpin and the rod: where the rod blocks act
     for J, which in ((Ke, 0), (Ce, 1), (Me, 2)):
         for j in cols:
-            h = 1e-3 * scale[j] * (1.0, 400.0, 400.0**2)[which]
+            # step 1e-2 of the state's scale: at 1e-3 the damping columns of the rod were
+            # rounding-limited (worst entry at 0.5-1.5x the tolerance, depending on the
+            # reduced body's last fixed-interface modes); at 1e-2 and 1e-1 it is 0.08-0.2x
+            h = 1e-2 * scale[j] * (1.0, 400.0, 400.0**2)[which]
             args_p = [q.copy(), qd.copy(), qdd.copy()]
             args_m = [q.copy(), qd.copy(), qdd.copy()]
             args_p[which][j] += h

@@ -17,7 +17,7 @@ reduced matrices ``K_r = U^T K U``, ``M_r = U^T M U``.  The constraint modes ``P
 every rigid-body motion exactly (a rigid motion is a static solution), so the reduced body's
 six free-free rigid modes and its inertia equal the full mesh's.  One sparse factorisation of
 the (saddle-point, if averaging interfaces exist) interior matrix serves both the constraint
-modes and the shift-invert Lanczos iteration (at shift 0: held interfaces make ``K_ii``
+modes and the shift-invert block Lanczos iteration (at shift 0: held interfaces make ``K_ii``
 regular).
 
 Reference: R. R. Craig, M. C. C. Bampton, "Coupling of substructures for dynamic analyses",
@@ -38,6 +38,7 @@ import scipy.sparse.linalg as spla
 from scipy.linalg import eigh
 
 from cranktrain.errors import SolverError
+from cranktrain.flex.block_lanczos import block_lanczos
 from cranktrain.flex.reduction.interfaces import DOF_NAMES, Interface, SpiderSystem, spider_system
 from cranktrain.flex.solvers import mass_operator, upper_triangle
 from cranktrain.flex.sparse_products import matmul
@@ -226,7 +227,7 @@ def craig_bampton(
     Tb = spiders.transform[:, n_i:]  # (3n, n_b): slave rows only
     A = spiders.constraints
     n_c = A.shape[0]
-    # a large Cholesky factor reads the upper triangle only (and ARPACK only the shape)
+    # a large Cholesky factor reads the upper triangle only
     Kii = K[free][:, free] if n_c or n_i < SMALL_SYSTEM else upper_triangle(K, free)
     Mii = M[free][:, free]
     Kib = (K @ Tb)[free]
@@ -250,7 +251,7 @@ def craig_bampton(
         psi = factor.solve(rhs)[:n_i]
         if not np.all(np.isfinite(psi)):
             raise SolverError("craig_bampton: interfaces do not hold the body (singular K_ii)")
-        phi, omega2 = _fixed_interface_modes(factor, Kii, Mii, n_i, n_c, n_modes, cutoff, tolerance)
+        phi, omega2 = _fixed_interface_modes(factor, Mii, n_i, n_c, n_modes, cutoff, tolerance)
     finally:
         factor.free()
     n_m = phi.shape[1]
@@ -293,21 +294,29 @@ def craig_bampton(
     )
 
 
-def _fixed_interface_modes(factor, Kii, Mii, n_i, n_c, n_modes, cutoff, tolerance):
-    """Lowest fixed-interface modes (mass-normalised) by shift-invert Lanczos at shift 0.
+def _fixed_interface_modes(factor, Mii, n_i, n_c, n_modes, cutoff, tolerance):
+    """Lowest fixed-interface modes (mass-normalised) by shift-invert block Lanczos at shift 0
+    (:mod:`cranktrain.flex.block_lanczos`: the held interfaces make ``K_ii`` regular, and the
+    spectrum of a crankshaft held at every journal and pin comes in clusters of six)."""
 
-    ARPACK's shift-invert mode applies only `factor` and ``M_ii``; of ``K_ii`` (which may be its
-    upper triangle alone) it reads the size."""
+    def solve(b):
+        if n_c:  # the saddle-point system: zero constraint rows, multipliers dropped
+            b = np.vstack([b, np.zeros((n_c, b.shape[1]))])
+        return factor.solve(np.asfortranarray(b))[:n_i]
 
-    def apply(b):
-        b = np.asarray(b, dtype=float).ravel()
-        if n_c:
-            b = np.concatenate([b, np.zeros(n_c)])
-        return factor.solve(b)[:n_i]
-
-    op = spla.LinearOperator((n_i, n_i), matvec=apply, dtype=float)
     mass_op = mass_operator(Mii)
-    v0 = np.random.default_rng(12345).standard_normal(n_i)
+
+    def modes(k):
+        return block_lanczos(
+            solve,
+            mass_op.matmat,
+            n_i,
+            k,
+            tol=tolerance,
+            dimension=n_i - n_c,  # the constrained space
+            start_in_range=n_c > 0,  # a random start block would break the constraints
+        )
+
     # n_i - n_c is the dimension of the constrained space
     limit = n_i - n_c - 1
     if n_modes is not None:
@@ -318,38 +327,23 @@ def _fixed_interface_modes(factor, Kii, Mii, n_i, n_c, n_modes, cutoff, toleranc
             raise SolverError(
                 f"craig_bampton: {k} fixed-interface modes asked, the model has {limit}"
             )
-        lam, vec = spla.eigsh(
-            Kii,
-            k=k,
-            M=mass_op,
-            sigma=0.0,
-            OPinv=op,
-            v0=v0,
-            tol=tolerance,
-            # 1.5 k Lanczos vectors, not ARPACK's customary 2 k: the clustered fixed-interface
-            # spectrum needs restarts either way (94 solves for 30 modes of the 192k-node
-            # crankshaft with 45 or 61 vectors), and the smaller basis costs less to keep
-            # orthogonal: 52.5 and 52.0 s against 56.9 and 55.1 s, alternating on one factor
-            # (35 vectors: 134 solves, 76 s)
-            ncv=min(limit, max(k + 15, (3 * k) // 2)),
-        )
+        lam, vec = modes(k)
     else:
         target = (2 * np.pi * cutoff) ** 2
         k = 12
         while True:
             k = min(k, limit)
-            lam, vec = spla.eigsh(Kii, k=k, M=mass_op, sigma=0.0, OPinv=op, v0=v0, tol=tolerance)
+            lam, vec = modes(k)
             if lam.max() > target or k == limit:
                 break
             k *= 2
         keep = lam <= target
         lam, vec = lam[keep], vec[:, keep]
-    order = np.argsort(lam)
-    lam, vec = lam[order], vec[:, order]
-    # mass-normalise and fix the sign (largest component positive) for reproducibility
-    vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, mass_op @ vec))
+    # mass-normalise (the basis is M-orthonormal to rounding) and fix the sign (largest
+    # component positive) for reproducibility
+    vec /= np.sqrt(np.einsum("ij,ij->j", vec, mass_op @ vec))
     idx = np.argmax(np.abs(vec), axis=0)
-    vec = vec * np.sign(vec[idx, np.arange(vec.shape[1])])
+    vec *= np.sign(vec[idx, np.arange(vec.shape[1])])
     return vec, lam
 
 

@@ -1,0 +1,152 @@
+"""Shift-invert block Lanczos for the lowest eigenpairs of ``K x = λ M x`` with clustered
+eigenvalues.
+
+The Lanczos recurrence runs on the operator ``OP = (K - σ M)⁻¹ M``, self-adjoint in the
+``M`` inner product, with a block of ``b`` vectors per step: ``U = OP V_j``, a three-term
+step against ``V_{j-1}`` and ``V_j``, one full block Gram-Schmidt pass against every stored
+block (full reorthogonalisation), and Cholesky QR twice in the ``M`` inner product for the
+next block.  The Ritz values ``θ`` of the block tridiagonal matrix give ``λ = σ + 1/θ``; a pair
+is converged when ``‖B_j y_last‖ ≤ tol · θ`` (ARPACK's criterion).  No restarts: the basis
+grows until the wanted pairs converge (at most `max_dim` vectors).
+
+Why by hand: ARPACK (``scipy.sparse.linalg.eigsh``) works with one vector.  The fixed-interface
+spectrum of a crankshaft held at every journal and pin comes in clusters of six modes within
+1e-4 of each other (the six webs are alike), which a single-vector Krylov space resolves only
+slowly: 94 solves for 30 modes of the 192k-node crankshaft with ARPACK, against 23 block solves
+of six right-hand sides here, and a six-column solve with the sparse factor costs 2.5-2.8 times
+a one-column one (it reads the factor once).  Measured on that crankshaft after the free-free
+stage, as in ``cranktrain run``, in both orders: 36.1 and 36.4 s against ARPACK's 45.9 and 45.8
+s, eigenvalues equal to 3e-15.  SciPy's ``lobpcg`` is a block method but converges at the rate
+of the block's spectral gap, and no other maintained SciPy-level library offers a block
+Lanczos.
+
+Reference: G. H. Golub, R. Underwood, "The block Lanczos method for computing eigenvalues",
+Mathematical Software III (1977) 361-377; R. G. Grimes, J. G. Lewis, H. D. Simon, "A shifted
+block Lanczos algorithm for solving sparse symmetric generalized eigenproblems", SIAM J. Matrix
+Anal. Appl. 15 (1994) 228-272.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from scipy.linalg import LinAlgError, cholesky, eigh, solve_triangular
+
+from cranktrain.errors import SolverError
+
+
+def _m_orthonormalise(U: np.ndarray, MU: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``U = Q R`` with ``Qᵀ M Q = I`` (Cholesky QR; `MU` is ``M U``): returns Q, M Q, R."""
+    G = U.T @ MU
+    R = cholesky(0.5 * (G + G.T), lower=False)
+    Ri = solve_triangular(R, np.eye(R.shape[0]), lower=False)
+    return U @ Ri, MU @ Ri, R
+
+
+def block_lanczos(
+    solve: Callable[[np.ndarray], np.ndarray],
+    mass: Callable[[np.ndarray], np.ndarray],
+    n: int,
+    k: int,
+    *,
+    sigma: float = 0.0,
+    tol: float = 1e-9,
+    block: int = 6,
+    max_dim: int | None = None,
+    dimension: int | None = None,
+    start_in_range: bool = False,
+    seed: int = 12345,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The `k` eigenpairs of ``K x = λ M x`` nearest above the shift `sigma`.
+
+    Parameters
+    ----------
+    solve : callable
+        ``X ↦ (K - σ M)⁻¹ X`` for an (n, b) block (the factorised shifted stiffness).
+    mass : callable
+        ``X ↦ M X`` for an (n, b) block.
+    n : int
+        Number of unknowns.
+    k : int
+        Number of eigenpairs.
+    sigma : float
+        Shift [the units of λ]; ``K - σ M`` must be positive definite on the space searched
+        (all eigenvalues above σ), as for a Cholesky factor.
+    tol : float
+        Relative accuracy of the Ritz values of ``OP`` (ARPACK's ``tol``).
+    block : int
+        Vectors per block (at least the multiplicity of the clusters to be resolved quickly).
+    max_dim : int, optional
+        Largest basis (default ``max(8 k, 40 block)``); more vectors without convergence raise
+        :class:`~cranktrain.errors.SolverError`.
+    dimension : int, optional
+        Dimension of the space `solve` maps into (default `n`; less when ``solve`` enforces
+        constraints).
+    start_in_range : bool
+        Apply ``OP`` to the random start block, so that the basis lies in the range of `solve`
+        (needed when `solve` enforces constraints; ARPACK does the same).
+    seed : int
+        Seed of the random start block (results are reproducible).
+
+    Returns
+    -------
+    eigenvalues : ndarray (k,)
+        λ, ascending.
+    vectors : ndarray (n, k)
+        M-orthonormal eigenvectors (columns).
+    """
+    dimension = n if dimension is None else int(dimension)
+    if not 0 < k < dimension:
+        raise SolverError(f"block Lanczos: {k} eigenpairs asked of a {dimension}-dimensional space")
+    b = max(1, min(int(block), dimension // 2))
+    limit = min(dimension, max_dim or max(8 * k, 40 * b))
+    limit -= limit % b
+    X = np.random.default_rng(seed).standard_normal((n, b))
+    if start_in_range:
+        X = solve(mass(X))
+    MX = mass(X)
+    X, MX, _ = _m_orthonormalise(X, MX)
+    X, MX, _ = _m_orthonormalise(X, MX)
+    V = np.empty((n, limit), order="F")  # the basis, a block of columns per step
+    T = np.zeros((limit + b, limit + b))  # block tridiagonal projection of OP
+    V[:, :b] = X
+    MV, previous = MX, None
+    for j in range(limit // b):
+        lo, m = j * b, (j + 1) * b
+        U = solve(MV)
+        if previous is not None:
+            U -= V[:, lo - b : lo] @ previous.T
+        A = MV.T @ U  # V_jᵀ M U
+        U -= V[:, lo:m] @ A
+        MU = mass(U)
+        C = V[:, :m].T @ MU  # full reorthogonalisation (rounding, and the blocks before)
+        U -= V[:, :m] @ C
+        A += C[lo:m]
+        T[lo:m, lo:m] = 0.5 * (A + A.T)
+        MU = mass(U)
+        try:
+            Q, MQ, R1 = _m_orthonormalise(U, MU)
+            Q, MQ, R2 = _m_orthonormalise(Q, MQ)
+            R = R2 @ R1
+        except LinAlgError:  # U is (numerically) in the basis: the space is invariant
+            R = np.zeros((b, b))
+        T[m : m + b, lo:m] = R
+        T[lo:m, m : m + b] = R.T
+        theta, Y = eigh(T[:m, :m])
+        if m >= k:
+            top = np.argsort(theta)[::-1][:k]
+            residual = np.linalg.norm(R @ Y[lo:m, top], axis=0)
+            if np.all(residual <= tol * np.abs(theta[top])):
+                vectors = V[:, :m] @ Y[:, top]
+                values = sigma + 1.0 / theta[top]
+                order = np.argsort(values)
+                return values[order], vectors[:, order]
+        if m + b > limit or not R.any():
+            break
+        V[:, m : m + b] = Q
+        MV, previous = MQ, R
+    raise SolverError(
+        f"block Lanczos: {k} eigenpairs not converged to {tol:g} with {m} vectors "
+        "(raise max_dim or the tolerance)"
+    )
