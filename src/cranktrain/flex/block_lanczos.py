@@ -138,10 +138,8 @@ def block_lanczos(
             top = np.argsort(theta)[::-1][:k]
             residual = np.linalg.norm(R @ Y[lo:m, top], axis=0)
             if np.all(residual <= tol * np.abs(theta[top])):
-                vectors = V[:, :m] @ Y[:, top]
-                values = sigma + 1.0 / theta[top]
-                order = np.argsort(values)
-                return values[order], vectors[:, order]
+                top = top[np.argsort(sigma + 1.0 / theta[top])]  # ascending λ
+                return sigma + 1.0 / theta[top], V[:, :m] @ Y[:, top]
         if m + b > limit or not R.any():
             break
         V[:, m : m + b] = Q

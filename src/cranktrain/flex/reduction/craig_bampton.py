@@ -300,16 +300,18 @@ def _fixed_interface_modes(factor, Mii, n_i, n_c, n_modes, cutoff, tolerance):
     spectrum of a crankshaft held at every journal and pin comes in clusters of six)."""
 
     def solve(b):
-        if n_c:  # the saddle-point system: zero constraint rows, multipliers dropped
-            b = np.vstack([b, np.zeros((n_c, b.shape[1]))])
-        return factor.solve(np.asfortranarray(b))[:n_i]
+        # column-major, as the factor reads it; with averaging interfaces the saddle-point
+        # system's constraint rows are zero and its multipliers are dropped
+        rhs = np.zeros((n_i + n_c, b.shape[1]), order="F")
+        rhs[:n_i] = b
+        return factor.solve(rhs)[:n_i]
 
-    mass_op = mass_operator(Mii)
+    mass = mass_operator(Mii).matmat
 
     def modes(k):
         return block_lanczos(
             solve,
-            mass_op.matmat,
+            mass,
             n_i,
             k,
             tol=tolerance,
@@ -339,9 +341,8 @@ def _fixed_interface_modes(factor, Mii, n_i, n_c, n_modes, cutoff, tolerance):
             k *= 2
         keep = lam <= target
         lam, vec = lam[keep], vec[:, keep]
-    # mass-normalise (the basis is M-orthonormal to rounding) and fix the sign (largest
-    # component positive) for reproducibility
-    vec /= np.sqrt(np.einsum("ij,ij->j", vec, mass_op @ vec))
+    # the vectors are M-orthonormal (block_lanczos); fix the sign (largest component
+    # positive) for reproducibility
     idx = np.argmax(np.abs(vec), axis=0)
     vec *= np.sign(vec[idx, np.arange(vec.shape[1])])
     return vec, lam
