@@ -13,7 +13,7 @@ saved; then, each in a fresh process (so that peak memory is measured per side w
 ``resource.getrusage``):
 
 * cranktrain: :func:`cranktrain.flex.assembly.assemble` + :func:`cranktrain.flex.modal.solve_modes`
-  (shift-invert Lanczos on a PARDISO Cholesky factor; ``auto`` sizes the factor first and
+  (shift-invert block Lanczos on a PARDISO Cholesky factor; ``auto`` sizes the factor first and
   takes the single-precision factor when it would not fit);
 * baseline: scikit-fem ``ElementVector(ElementTetP2())`` assembly (elasticity + mass forms) +
   ``scipy.sparse.linalg.eigsh(K, 30, M, sigma)`` with its default SuperLU factorisation.

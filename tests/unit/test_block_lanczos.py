@@ -78,3 +78,21 @@ def test_too_small_a_basis_or_too_many_pairs_is_refused():
         block_lanczos(solve, mass, K.shape[0], 12, max_dim=18)
     with pytest.raises(SolverError, match="eigenpairs asked"):
         block_lanczos(solve, mass, K.shape[0], K.shape[0])
+
+
+def test_shift_inside_the_spectrum_gives_the_pairs_nearest_it():
+    # as ARPACK's shift-invert mode which="LM" (the single-precision factor's positive shift):
+    # the k eigenvalues nearest σ, on both sides of it, ascending
+    K, M = chains(copies=3, n=80)
+    ref = eigh(K.toarray(), M.toarray(), eigvals_only=True)
+    # between the third and fourth clusters of three, nearer the third: the six nearest are
+    # those two whole clusters
+    sigma = ref[8] + 0.4 * (ref[9] - ref[8])
+    solve, mass = operators(K, M, sigma)
+    lam, X = block_lanczos(solve, mass, K.shape[0], 6, sigma=sigma, tol=1e-11, block=3)
+    nearest = np.sort(ref[np.argsort(np.abs(ref - sigma))[:6]])
+    np.testing.assert_allclose(nearest, ref[6:12])
+    assert lam.min() < sigma < lam.max()  # both sides
+    # tolerance as in the clustered test (the criterion bounds the error by ~tol λ)
+    np.testing.assert_allclose(lam, nearest, rtol=1e-9)
+    np.testing.assert_allclose(X.T @ (M @ X), np.eye(6), atol=1e-9)

@@ -75,7 +75,7 @@ def test_memory_lean_path_is_chosen_when_the_factor_does_not_fit():
     lam, _, fast = solve_modes(K, M, 10)
     lam_lean, phi_lean, lean = solve_modes(K, M, 10, memory_limit=1.0)
     assert (fast, lean) == ("pardiso", "pardiso-single")
-    # elastic frequencies agree far below the discretisation error (eigsh tol 1e-9)
+    # elastic frequencies agree far below the discretisation error (Lanczos tol 1e-8)
     f, f_lean = np.sqrt(lam[6:]), np.sqrt(lam_lean[6:])
     np.testing.assert_allclose(f_lean, f, rtol=1e-8)
     # and the shapes are eigenvectors: relative residual of K phi = lam M phi

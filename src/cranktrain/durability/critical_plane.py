@@ -185,8 +185,9 @@ def abs_max_principal(stress: np.ndarray) -> np.ndarray:
 
 @jit
 def _signed_von_mises_abs_max(s):  # pragma: no cover - compiled by numba
-    """von Mises stress of each row of `s` (n, 6), negative where ``σ₁ + σ₃ < 0`` (the
-    absolute-maximum principal stress is negative), without the eigenvalues.
+    """von Mises stress of each tensor of `s` (a, b, 6) (any strides, float32 or float64;
+    computed in float64), negative where ``σ₁ + σ₃ < 0`` (the absolute-maximum principal
+    stress is negative), without the eigenvalues.
 
     With the invariants of :func:`_invariants`, ``σ₁ + σ₃ = 2 q + 2 p cos(φ + π/3)`` and
     ``φ + π/3`` in ``[π/3, 2π/3]``.  So the sum is non-negative for ``q ≥ p/2``, negative for
@@ -194,17 +195,21 @@ def _signed_von_mises_abs_max(s):  # pragma: no cover - compiled by numba
     formula applied to ``arccos(-q/p) - π/3``), i.e. ``det s' ≥ 8 q³ - 6 q p²`` with ``s'`` the
     deviator.  One fused loop, compiled (numba): the NumPy form of the same arithmetic took
     0.39 s of the 2.0 s of one durability-sweep speed (three-cylinder, standard fidelity).
+    Strided input is read in place: the durability sweep's (node, angle, component) views of
+    its stress products need no copy.
     """
-    out = np.empty(s.shape[0])
+    out = np.empty((s.shape[0], s.shape[1]))
     for i in range(s.shape[0]):
-        xx, yy, zz, xy, xz, yz = s[i, 0], s[i, 1], s[i, 2], s[i, 3], s[i, 4], s[i, 5]
-        q = (xx + yy + zz) / 3.0
-        dx, dy, dz = xx - q, yy - q, zz - q
-        p2 = (dx * dx + dy * dy + dz * dz + 2.0 * (xy * xy + xz * xz + yz * yz)) / 6.0
-        det = dx * (dy * dz - yz * yz) - xy * (xy * dz - yz * xz) + xz * (xy * yz - dy * xz)
-        p = np.sqrt(p2)
-        positive = (q >= 0.5 * p) or ((q >= -0.5 * p) and (det >= q * (8.0 * q * q - 6.0 * p2)))
-        out[i] = 3.0 * p if positive else -3.0 * p
+        for j in range(s.shape[1]):
+            xx, yy, zz = np.float64(s[i, j, 0]), np.float64(s[i, j, 1]), np.float64(s[i, j, 2])
+            xy, xz, yz = np.float64(s[i, j, 3]), np.float64(s[i, j, 4]), np.float64(s[i, j, 5])
+            q = (xx + yy + zz) / 3.0
+            dx, dy, dz = xx - q, yy - q, zz - q
+            p2 = (dx * dx + dy * dy + dz * dz + 2.0 * (xy * xy + xz * xz + yz * yz)) / 6.0
+            det = dx * (dy * dz - yz * yz) - xy * (xy * dz - yz * xz) + xz * (xy * yz - dy * xz)
+            p = np.sqrt(p2)
+            positive = (q >= 0.5 * p) or ((q >= -0.5 * p) and (det >= q * (8.0 * q * q - 6.0 * p2)))
+            out[i, j] = 3.0 * p if positive else -3.0 * p
     return out
 
 
@@ -221,8 +226,8 @@ def signed_von_mises(stress: np.ndarray, sign: str = "abs-max-principal") -> np.
         vm = von_mises(s)
         ref = s[..., 0] + s[..., 1] + s[..., 2]
     elif sign == "abs-max-principal":
-        flat = np.ascontiguousarray(s.reshape(-1, 6), dtype=float)
-        vm = _signed_von_mises_abs_max(flat).reshape(s.shape[:-1])
+        three = s.reshape(1, 1, 6) if s.ndim == 1 else s.reshape(-1, *s.shape[-2:])
+        vm = _signed_von_mises_abs_max(three).reshape(s.shape[:-1])
         return vm.astype(s.dtype, copy=False)  # float32 in, float32 out
     else:
         raise FatigueDataError(f"sign must be 'abs-max-principal' or 'trace', got {sign!r}")

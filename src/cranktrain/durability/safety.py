@@ -332,7 +332,9 @@ def assess_nodes(
     i0 = 0
     n_theta = None
     for raw in progress(blocks, desc=f"fatigue ({method})", total=n_blocks, quiet=quiet):
-        block = as_stress_array(raw).astype(float, copy=False)
+        block = as_stress_array(raw)
+        if method != "signed-von-mises":  # (its kernel reads float32 and computes in float64)
+            block = block.astype(float, copy=False)
         if n_theta is None:
             n_theta = block.shape[1]
         elif block.shape[1] != n_theta:

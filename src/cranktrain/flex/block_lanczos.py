@@ -1,5 +1,5 @@
-"""Shift-invert block Lanczos for the lowest eigenpairs of ``K x = λ M x`` with clustered
-eigenvalues.
+"""Shift-invert block Lanczos for the eigenpairs of ``K x = λ M x`` nearest a shift: the
+crankshaft's free-free modes and its clustered fixed-interface modes.
 
 The Lanczos recurrence runs on the operator ``OP = (K - σ M)⁻¹ M``, self-adjoint in the
 ``M`` inner product, with a block of ``b`` vectors per step: ``U = OP V_j``, a three-term
@@ -16,7 +16,9 @@ slowly: 94 solves for 30 modes of the 192k-node crankshaft with ARPACK, against 
 of six right-hand sides here, and a six-column solve with the sparse factor costs 2.5-2.8 times
 a one-column one (it reads the factor once).  Measured on that crankshaft after the free-free
 stage, as in ``cranktrain run``, in both orders: 36.1 and 36.4 s against ARPACK's 45.9 and 45.8
-s, eigenvalues equal to 3e-15.  SciPy's ``lobpcg`` is a block method but converges at the rate
+s, eigenvalues equal to 3e-15.  The free-free modes are not clustered, but the block solves
+still win: 17 six-column solves against ARPACK's 62 one-column ones, 29.0-35.6 s against
+36.0-41.8 s (same factor, alternating; frequencies equal to 6e-12).  SciPy's ``lobpcg`` is a block method but converges at the rate
 of the block's spectral gap, and no other maintained SciPy-level library offers a block
 Lanczos.
 
@@ -32,6 +34,7 @@ from collections.abc import Callable
 
 import numpy as np
 from scipy.linalg import LinAlgError, cholesky, eigh, solve_triangular
+from scipy.linalg.blas import dgemm
 
 from cranktrain.errors import SolverError
 
@@ -42,6 +45,17 @@ def _m_orthonormalise(U: np.ndarray, MU: np.ndarray) -> tuple[np.ndarray, np.nda
     R = cholesky(0.5 * (G + G.T), lower=False)
     Ri = solve_triangular(R, np.eye(R.shape[0]), lower=False)
     return U @ Ri, MU @ Ri, R
+
+
+def basis_limit(k: int, block: int = 6) -> int:
+    """Default largest basis of :func:`block_lanczos` for `k` pairs [vectors]: its memory is
+    ``8 n`` bytes per vector."""
+    return max(8 * k, 40 * block)
+
+
+def _subtract_product(U: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``U - A B`` in place in the column-major `U` (one BLAS call, no temporary)."""
+    return dgemm(-1.0, A, B, beta=1.0, c=U, overwrite_c=True)
 
 
 def block_lanczos(
@@ -58,7 +72,8 @@ def block_lanczos(
     start_in_range: bool = False,
     seed: int = 12345,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The `k` eigenpairs of ``K x = λ M x`` nearest above the shift `sigma`.
+    """The `k` eigenpairs of ``K x = λ M x`` nearest the shift `sigma` (ARPACK's shift-invert
+    ``which="LM"``; with `sigma` below the spectrum, the lowest `k`).
 
     Parameters
     ----------
@@ -71,14 +86,14 @@ def block_lanczos(
     k : int
         Number of eigenpairs.
     sigma : float
-        Shift [the units of λ]; ``K - σ M`` must be positive definite on the space searched
-        (all eigenvalues above σ), as for a Cholesky factor.
+        Shift [the units of λ]; ``K - σ M`` regular (positive definite when σ is below the
+        spectrum, as for a Cholesky factor; indefinite otherwise).
     tol : float
         Relative accuracy of the Ritz values of ``OP`` (ARPACK's ``tol``).
     block : int
         Vectors per block (at least the multiplicity of the clusters to be resolved quickly).
     max_dim : int, optional
-        Largest basis (default ``max(8 k, 40 block)``); more vectors without convergence raise
+        Largest basis (default :func:`basis_limit`); more vectors without convergence raise
         :class:`~cranktrain.errors.SolverError`.
     dimension : int, optional
         Dimension of the space `solve` maps into (default `n`; less when ``solve`` enforces
@@ -100,7 +115,7 @@ def block_lanczos(
     if not 0 < k < dimension:
         raise SolverError(f"block Lanczos: {k} eigenpairs asked of a {dimension}-dimensional space")
     b = max(1, min(int(block), dimension // 2))
-    limit = min(dimension, max_dim or max(8 * k, 40 * b))
+    limit = min(dimension, max_dim or basis_limit(k, b))
     limit -= limit % b
     X = np.random.default_rng(seed).standard_normal((n, b))
     if start_in_range:
@@ -108,20 +123,24 @@ def block_lanczos(
     MX = mass(X)
     X, MX, _ = _m_orthonormalise(X, MX)
     X, MX, _ = _m_orthonormalise(X, MX)
-    V = np.empty((n, limit), order="F")  # the basis, a block of columns per step
+    # the basis as a list of (n, b) column-major blocks rather than one preallocated (n, limit)
+    # array: each block is allocated when it is needed, from memory the process has already
+    # touched where it can be, whereas the columns of a large fresh array each cost a page fault
+    # when first written (measured on the 192k-node crankshaft: 8.7 s of a 30 s solve)
+    V = [np.asfortranarray(X)]
     T = np.zeros((limit + b, limit + b))  # block tridiagonal projection of OP
-    V[:, :b] = X
     MV, previous = MX, None
     for j in range(limit // b):
         lo, m = j * b, (j + 1) * b
-        U = solve(MV)
+        U = np.asfortranarray(solve(MV))
         if previous is not None:
-            U -= V[:, lo - b : lo] @ previous.T
+            U = _subtract_product(U, V[j - 1], previous.T)
         A = MV.T @ U  # V_jᵀ M U
-        U -= V[:, lo:m] @ A
-        MU = mass(U)
-        C = V[:, :m].T @ MU  # full reorthogonalisation (rounding, and the blocks before)
-        U -= V[:, :m] @ C
+        U = _subtract_product(U, V[j], A)
+        MU = np.asfortranarray(mass(U))  # (one copy, not one per block in the products)
+        C = np.vstack([dgemm(1.0, Vi, MU, trans_a=True) for Vi in V])  # full reorthogonalisation
+        for i, Vi in enumerate(V):  # (rounding, and the blocks before)
+            U = _subtract_product(U, Vi, C[i * b : (i + 1) * b])
         A += C[lo:m]
         T[lo:m, lo:m] = 0.5 * (A + A.T)
         MU = mass(U)
@@ -135,14 +154,19 @@ def block_lanczos(
         T[lo:m, m : m + b] = R.T
         theta, Y = eigh(T[:m, :m])
         if m >= k:
-            top = np.argsort(theta)[::-1][:k]
+            top = np.argsort(np.abs(theta))[::-1][:k]  # nearest the shift
             residual = np.linalg.norm(R @ Y[lo:m, top], axis=0)
             if np.all(residual <= tol * np.abs(theta[top])):
                 top = top[np.argsort(sigma + 1.0 / theta[top])]  # ascending λ
-                return sigma + 1.0 / theta[top], V[:, :m] @ Y[:, top]
+                vectors = np.zeros((n, k), order="F")
+                for i, Vi in enumerate(V):
+                    vectors = dgemm(
+                        1.0, Vi, Y[i * b : (i + 1) * b, top], beta=1.0, c=vectors, overwrite_c=True
+                    )
+                return sigma + 1.0 / theta[top], vectors
         if m + b > limit or not R.any():
             break
-        V[:, m : m + b] = Q
+        V.append(np.asfortranarray(Q))
         MV, previous = MQ, R
     raise SolverError(
         f"block Lanczos: {k} eigenpairs not converged to {tol:g} with {m} vectors "

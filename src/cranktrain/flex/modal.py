@@ -1,7 +1,8 @@
 """Modal analysis of the elastic crankshaft: lowest modes, free-free or supported, classified.
 
-Eigenproblem ``K φ = ω² M φ`` solved by shift-invert Lanczos (:func:`scipy.sparse.linalg.eigsh`)
-on one sparse factorisation of ``K - σ M`` (:mod:`cranktrain.flex.solvers`).  A small
+Eigenproblem ``K φ = ω² M φ`` solved by shift-invert block Lanczos
+(:mod:`cranktrain.flex.block_lanczos`) on one sparse factorisation of ``K - σ M``
+(:mod:`cranktrain.flex.solvers`).  A small
 negative shift ``σ = -(2π · 10 Hz)²`` keeps ``K - σ M`` positive definite for a free-free
 body, so the six rigid-body modes come out at ~0 Hz and one Cholesky factor serves the run.
 
@@ -30,9 +31,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from cranktrain.errors import MeshError, SolverError
+from cranktrain.flex.block_lanczos import basis_limit, block_lanczos
 from cranktrain.flex.solvers import choose_solver, factorize, mass_operator
 from cranktrain.flex.sparse_products import matmul
 from cranktrain.geometry.mesh import Mesh
@@ -146,9 +147,9 @@ def solve_modes(
     shift_frequency : float, optional
         Shift [Hz]; negative means ``σ = -(2π f)²``.  Default from the method.
     tol : float
-        Relative accuracy of the Ritz values (ARPACK ``tol``).  Measured on the 43k-node
-        crankshaft, 30 modes: 1e-10 took 78 solves, 1e-8 took 62 with the frequencies equal
-        to 8e-12 (197k nodes: 1e-9 took 78 solves, 1e-8 62).
+        Relative accuracy of the Ritz values of the shift-inverted operator (ARPACK's
+        criterion, :func:`~cranktrain.flex.block_lanczos.block_lanczos`); 1e-8 gives the
+        frequencies to about 1e-11.
     memory_limit : float, optional
         Memory [bytes] the factor may use in ``auto`` mode (default: all of the memory
         available now).
@@ -167,7 +168,6 @@ def solve_modes(
     n = K.shape[0]
     if not 0 < n_modes < n:
         raise SolverError(f"number of modes must be between 1 and {n - 1}, got {n_modes}")
-    ncv = min(n, max(2 * n_modes + 1, n_modes + 20))
     factor = None
     if method == "auto":
         choice = choose_solver(n, "pardiso")
@@ -179,7 +179,7 @@ def solve_modes(
             factor = analyse(_shifted(K, M, sigma))
             # the Lanczos basis and the shapes will live next to the factor (the matrices are
             # already allocated, so the available memory read below has them taken off)
-            extra = 8.0 * n * (ncv + n_modes)
+            extra = 8.0 * n * (min(n, basis_limit(n_modes)) + n_modes)
             choice = choose_solver(
                 n, "auto", factor_memory=factor.peak_memory + extra, memory_limit=memory_limit
             )
@@ -199,27 +199,16 @@ def solve_modes(
         sigma = np.sign(f_shift) * (2.0 * np.pi * f_shift) ** 2
         factor = factorize(_shifted(K, M, sigma), choice.method, positive_definite=sigma < 0)
     try:
-        v0 = np.random.default_rng(12345).standard_normal(n)
-        vals, vecs = spla.eigsh(
-            K,
-            k=n_modes,
-            M=mass_operator(M),
-            sigma=sigma,
-            which="LM",
-            OPinv=factor.aslinearoperator(),
-            tol=tol,
-            v0=v0,
-            ncv=ncv,
+        # blocks of six vectors: a six-column solve reads the factor once, at 2.5-2.8 times
+        # the cost of one column; measured on the 192k-node crankshaft (30 modes, same factor,
+        # alternating): 29.0-35.6 s against 36.0-41.8 s for ARPACK (eigsh, 61 vectors, 62
+        # solves), frequencies equal to 6e-12
+        vals, vecs = block_lanczos(
+            factor.solve, mass_operator(M).matmat, n, n_modes, sigma=sigma, tol=tol
         )
-    except spla.ArpackNoConvergence as exc:
-        raise SolverError(f"eigen-solver did not converge: {exc}") from exc
     finally:
         factor.free()
-    order = np.argsort(vals)
-    vals, vecs = vals[order], vecs[:, order]
-    # M-normalise (eigsh does, to its tolerance) and fix signs for reproducibility
-    norms = np.sqrt(np.einsum("ik,ik->k", vecs, matmul(M, vecs)))
-    vecs = vecs / norms
+    # (ascending and M-orthonormal); fix signs for reproducibility
     big = np.argmax(np.abs(vecs), axis=0)
     vecs *= np.sign(vecs[big, np.arange(vecs.shape[1])])
     return vals, vecs, choice.method

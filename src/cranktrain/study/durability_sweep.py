@@ -30,12 +30,18 @@ def _reduced(rbody_path: str):
 
 @functools.lru_cache(maxsize=2)
 def _body(rbody_path: str):
+    """The flexible body, the rows of its fillet nodes, and their stress modes with the
+    components in the fatigue module's Voigt order: (fillet nodes, 6, coordinates)."""
+    from cranktrain.durability.critical_plane import from_fe_order
     from cranktrain.dynamics.multibody.bodies import body_from_reduced
 
     rb, fillet = _reduced(rbody_path)
     body = body_from_reduced(rb)
     rows = np.nonzero(np.isin(body.stress_nodes, fillet))[0]
-    return body, rows
+    modes = np.ascontiguousarray(
+        np.moveaxis(from_fe_order(np.moveaxis(body.stress_modes[rows], 1, 2)), 2, 1)
+    )
+    return body, rows, modes
 
 
 @functools.lru_cache(maxsize=2)
@@ -94,27 +100,27 @@ def speed_durability(
     which interface spider patch the critical node is next to (``critical_patch*``); an
     undamped resonance also raises a :class:`~cranktrain.durability.resonance.ResonanceWarning`.
     """
-    from cranktrain.durability.critical_plane import from_fe_order, von_mises
+    from cranktrain.durability.critical_plane import von_mises
     from cranktrain.durability.resonance import resonance_check, warn_if_undamped_resonance
     from cranktrain.durability.safety import assess_nodes
     from cranktrain.dynamics.multibody.engine_model import crank_train_model
     from cranktrain.dynamics.multibody.steady_state import periodic_steady_state
-    from cranktrain.dynamics.multibody.stress_recovery import stress_history
+    from cranktrain.dynamics.multibody.stress_recovery import stress_from_modes
 
     engine = _engine(engine_path)
-    body, rows = _body(rbody_path)
+    body, rows, fillet_modes = _body(rbody_path)
     drive = "flywheel" if "flywheel" in body.reference_names else "flange"
     model = crank_train_model(engine, body, speed, drive=drive)
     ss = periodic_steady_state(model, cycle_angle=engine.cycle_angle, harmonics=harmonics)
     t = (engine.cycle_angle / speed) * np.arange(n_angles) / n_angles
     q = ss.sample(t)[0]
 
-    def stress(part):  # (nodes, theta, 6) in the fatigue module's Voigt order
-        return from_fe_order(np.moveaxis(stress_history(body, q, part), 1, 2))
+    def stress(a, b):  # fillet rows [a, b): (nodes, theta, 6) in the fatigue module's order
+        return np.moveaxis(stress_from_modes(fillet_modes[a:b], q), 1, 2)  # (a view)
 
     # node blocks small enough to stay in the allocator's heap (a whole-fillet history is a few
     # hundred MB that every task would page-fault in afresh)
-    blocks = (stress(rows[a : a + _STRESS_BLOCK]) for a in range(0, len(rows), _STRESS_BLOCK))
+    blocks = (stress(a, a + _STRESS_BLOCK) for a in range(0, len(rows), _STRESS_BLOCK))
     nodes = body.stress_nodes[rows]
     res = assess_nodes(blocks, fatigue_criterion(engine), method="signed-von-mises", nodes=nodes)
     sf = res["safety_factor"].values
@@ -137,7 +143,7 @@ def speed_durability(
             ),
             "hot_spot_von_mises": (
                 ("crank_angle",),
-                von_mises(stress(rows[k : k + 1])[0]),
+                von_mises(stress(k, k + 1)[0]),
                 {"units": "Pa", "long_name": "von Mises stress at the critical node"},
             ),
             "fillet_safety_factor": (

@@ -23,7 +23,12 @@ def stress_history(body: FlexibleBody, q: np.ndarray, rows: np.ndarray | None = 
     """Stress tensors (Voigt) [Pa], shape (n_nodes, 6, N), for coordinates q (N, n)."""
     if body.stress_modes is None:
         raise SolverError("the reduced body has no stress modes")
-    S = body.stress_modes if rows is None else body.stress_modes[rows]
+    return stress_from_modes(body.stress_modes if rows is None else body.stress_modes[rows], q)
+
+
+def stress_from_modes(S: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Stress [Pa], shape (n_nodes, c, N), of stress modes `S` (n_nodes, c, n) [Pa per unit
+    coordinate] for coordinates q (N, n)."""
     q = np.atleast_2d(q)
     k, c, j = S.shape
     # one BLAS matrix product (S as (k·6, n) times q^T), 20-50x faster than the same einsum
