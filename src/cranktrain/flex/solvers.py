@@ -317,12 +317,6 @@ class PardisoFactor:
         self._call(33, bf, x, nrhs)
         return x.astype(np.float64, copy=False)
 
-    def aslinearoperator(self) -> spla.LinearOperator:
-        """``A⁻¹`` as a SciPy LinearOperator (e.g. ``OPinv`` of ``eigsh``)."""
-        return spla.LinearOperator(
-            (self.n, self.n), matvec=self.solve, matmat=self.solve, dtype=np.float64
-        )
-
     def free(self) -> None:
         """Release PARDISO's internal memory."""
         if getattr(self, "_analysed", False):
@@ -354,11 +348,6 @@ class SuperLUFactor:
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         return self._lu.solve(np.asarray(b, dtype=np.float64))
-
-    def aslinearoperator(self) -> spla.LinearOperator:
-        return spla.LinearOperator(
-            (self.n, self.n), matvec=self.solve, matmat=self.solve, dtype=np.float64
-        )
 
     def free(self) -> None:
         self._lu = None
@@ -498,8 +487,8 @@ def analyse(matrix) -> PardisoFactor:
 
 
 def factorize(matrix, method: str = "pardiso", *, positive_definite: bool = True):
-    """Factorise a symmetric matrix with `method`; returns an object with ``solve(b)``,
-    ``aslinearoperator()`` and ``free()``.
+    """Factorise a symmetric matrix with `method`; returns an object with ``solve(b)`` (one
+    or several right-hand sides) and ``free()``.
 
     ``positive_definite=False`` selects PARDISO's symmetric-indefinite factorisation.
     A Cholesky that hits a non-positive pivot is retried as indefinite.
