@@ -18,9 +18,9 @@ a one-column one (it reads the factor once).  Measured on that crankshaft after 
 stage, as in ``cranktrain run``, in both orders: 36.1 and 36.4 s against ARPACK's 45.9 and 45.8
 s, eigenvalues equal to 3e-15.  The free-free modes are not clustered, but the block solves
 still win: 17 six-column solves against ARPACK's 62 one-column ones, 29.0-35.6 s against
-36.0-41.8 s (same factor, alternating; frequencies equal to 6e-12).  SciPy's ``lobpcg`` is a block method but converges at the rate
-of the block's spectral gap, and no other maintained SciPy-level library offers a block
-Lanczos.
+36.0-41.8 s (same factor, alternating; frequencies equal to 6e-12).  SciPy's ``lobpcg`` is a
+block method but converges at the rate of the block's spectral gap, and no other maintained
+SciPy-level library offers a block Lanczos.
 
 Reference: G. H. Golub, R. Underwood, "The block Lanczos method for computing eigenvalues",
 Mathematical Software III (1977) 361-377; R. G. Grimes, J. G. Lewis, H. D. Simon, "A shifted

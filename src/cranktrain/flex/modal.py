@@ -2,9 +2,9 @@
 
 Eigenproblem ``K φ = ω² M φ`` solved by shift-invert block Lanczos
 (:mod:`cranktrain.flex.block_lanczos`) on one sparse factorisation of ``K - σ M``
-(:mod:`cranktrain.flex.solvers`).  A small
-negative shift ``σ = -(2π · 10 Hz)²`` keeps ``K - σ M`` positive definite for a free-free
-body, so the six rigid-body modes come out at ~0 Hz and one Cholesky factor serves the run.
+(:mod:`cranktrain.flex.solvers`).  A small negative shift ``σ = -(2π · 10 Hz)²`` keeps
+``K - σ M`` positive definite for a free-free body, so the six rigid-body modes come out at
+~0 Hz and one Cholesky factor serves the run.
 
 Classification (crankshaft axis ``z``): every mode shape is fitted, slab by slab along the
 axis, by a rigid motion of each slab (least squares weighted by the lumped nodal masses).

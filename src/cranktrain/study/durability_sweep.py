@@ -30,18 +30,23 @@ def _reduced(rbody_path: str):
 
 @functools.lru_cache(maxsize=2)
 def _body(rbody_path: str):
-    """The flexible body, the rows of its fillet nodes, and their stress modes with the
-    components in the fatigue module's Voigt order: (fillet nodes, 6, coordinates)."""
-    from cranktrain.durability.critical_plane import from_fe_order
     from cranktrain.dynamics.multibody.bodies import body_from_reduced
 
     rb, fillet = _reduced(rbody_path)
     body = body_from_reduced(rb)
     rows = np.nonzero(np.isin(body.stress_nodes, fillet))[0]
-    modes = np.ascontiguousarray(
-        np.moveaxis(from_fe_order(np.moveaxis(body.stress_modes[rows], 1, 2)), 2, 1)
-    )
-    return body, rows, modes
+    return body, rows
+
+
+@functools.lru_cache(maxsize=2)
+def _fillet_modes(rbody_path: str) -> np.ndarray:
+    """Stress modes of the fillet rows with the components in the fatigue module's Voigt
+    order: (fillet nodes, 6, coordinates), permuted once per worker."""
+    from cranktrain.durability.critical_plane import from_fe_order
+
+    body, rows = _body(rbody_path)
+    by_component_last = np.moveaxis(body.stress_modes[rows], 1, 2)
+    return np.ascontiguousarray(np.moveaxis(from_fe_order(by_component_last), 2, 1))
 
 
 @functools.lru_cache(maxsize=2)
@@ -108,7 +113,8 @@ def speed_durability(
     from cranktrain.dynamics.multibody.stress_recovery import stress_from_modes
 
     engine = _engine(engine_path)
-    body, rows, fillet_modes = _body(rbody_path)
+    body, rows = _body(rbody_path)
+    fillet_modes = _fillet_modes(rbody_path)
     drive = "flywheel" if "flywheel" in body.reference_names else "flange"
     model = crank_train_model(engine, body, speed, drive=drive)
     ss = periodic_steady_state(model, cycle_angle=engine.cycle_angle, harmonics=harmonics)

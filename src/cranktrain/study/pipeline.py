@@ -441,7 +441,7 @@ def _rated_dynamics(ctx: RunContext, rbody: str) -> xr.Dataset:
     from cranktrain.study.durability_sweep import _body
 
     e = ctx.engine
-    body, *_ = _body(rbody)
+    body, _ = _body(rbody)
     w = e.operating.rated_speed
     model = crank_train_model(
         e, body, w, drive="flywheel" if "flywheel" in body.reference_names else "flange"
