@@ -120,3 +120,22 @@ def test_bad_engine_writes_nothing(tmp_path, capsys):
     assert main(["run", str(bad), "-o", str(tmp_path / "out")]) == 2
     assert "cylinder" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_mesh_too_fine_for_the_machine_is_refused_before_assembly(tmp_path, capsys, monkeypatch):
+    """The FE stages check the memory estimate of the mesh first (``cranktrain.flex.footprint``):
+    one line naming the mesh and the figures, exit status 2, no assembly, no modes file."""
+    import cranktrain.flex.assembly as assembly
+    import cranktrain.flex.solvers as solvers
+
+    def no_assembly(*args, **kwargs):
+        raise AssertionError("assembled a mesh that was to be refused")
+
+    monkeypatch.setattr(solvers, "available_memory", lambda: 1e6)
+    monkeypatch.setattr(assembly, "assemble", no_assembly)
+    out = tmp_path / "out"
+    assert main(["run", "three-cylinder", "-o", str(out), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert "crankshaft mesh of --fidelity draft has" in err and "GB are available" in err
+    assert "Traceback" not in err
+    assert not (out / "modes.nc").exists()

@@ -212,6 +212,7 @@ def _reduced_body(args, engine, say):
         say(f"reduced body from cache {cache}")
         return read_reduced_body(cache)
     from cranktrain.flex.assembly import assemble
+    from cranktrain.flex.footprint import check_fe_memory
     from cranktrain.flex.reduction.body import ModalDamping, reduce_body
     from cranktrain.flex.reduction.crankshaft_interfaces import crankshaft_interfaces
     from cranktrain.geometry.crankshaft import mesh_crankshaft
@@ -219,6 +220,7 @@ def _reduced_body(args, engine, say):
     mat = engine.materials["crankshaft"]
     say("meshing and reducing the crankshaft (cached for the next run) ...")
     mesh = mesh_crankshaft(engine.crankshaft, size=args.mesh_size * 1e-3)
+    check_fe_memory(mesh.n_nodes, mesh.n_cells, what=f"the crankshaft mesh of {args.mesh_size} mm")
     K, M = assemble(mesh, mat.youngs_modulus, mat.poisson_ratio, mat.density)
     body = reduce_body(
         mesh.nodes,

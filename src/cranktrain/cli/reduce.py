@@ -123,6 +123,7 @@ def run(args) -> int:
     from cranktrain import __version__
     from cranktrain.errors import EngineSpecError
     from cranktrain.flex.assembly import assemble
+    from cranktrain.flex.footprint import check_fe_memory
     from cranktrain.flex.reduction.body import ModalDamping, reduce_body
     from cranktrain.flex.reduction.crankshaft_interfaces import crankshaft_interfaces, parse_spider
     from cranktrain.flex.reduction.rbody_file import write_reduced_body
@@ -175,6 +176,7 @@ def run(args) -> int:
     say(
         "interfaces: " + ", ".join(f"{i.name} ({len(i.nodes)} nodes, {i.kind})" for i in interfaces)
     )
+    check_fe_memory(mesh.n_nodes, mesh.n_cells, what="the crankshaft mesh")
     K, M = assemble(mesh, material.youngs_modulus, material.poisson_ratio, material.density)
     say(f"assembled {K.shape[0]} DOF ({time.perf_counter() - t0:.1f} s)")
     ratio = args.damping

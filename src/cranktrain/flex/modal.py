@@ -186,8 +186,10 @@ def solve_modes(
             if choice.method == "pardiso":
                 factor.factorise()
             else:
+                double = factor.peak_memory
                 factor.free()
                 factor = None
+                _check_single_precision_fits(K, double, extra)
         else:
             choice = choose_solver(n, "auto")
     else:
@@ -212,6 +214,21 @@ def solve_modes(
     big = np.argmax(np.abs(vecs), axis=0)
     vecs *= np.sign(vecs[big, np.arange(vecs.shape[1])])
     return vals, vecs, choice.method
+
+
+def _check_single_precision_fits(K: sp.spmatrix, double: float, extra: float) -> None:
+    """Refuse the memory-lean path when it cannot fit either: its factor takes about half of
+    PARDISO's double-precision estimate `double` [bytes], and it keeps ``K - σM`` (12 bytes per
+    nonzero) for the refinement next to the Lanczos vectors (`extra` [bytes])."""
+    from cranktrain.flex.solvers import available_memory
+
+    need, available = 0.5 * double + 12.0 * K.nnz + extra, available_memory()
+    if need > available:
+        raise SolverError(
+            f"modes of {K.shape[0]:,} DOF: the factor needs {double / 1e9:.1f} GB in double "
+            f"precision and about {need / 1e9:.1f} GB in single precision with the Lanczos "
+            f"vectors, and {available / 1e9:.1f} GB are available; mesh it coarser"
+        )
 
 
 def _shifted(K: sp.spmatrix, M: sp.spmatrix, sigma: float) -> sp.csr_matrix:
@@ -401,10 +418,12 @@ def modal_analysis(
     import time
 
     from cranktrain.flex.assembly import assemble
+    from cranktrain.flex.footprint import check_fe_memory
 
     timings = {}
     t0 = time.perf_counter()
     if matrices is None:
+        check_fe_memory(mesh.n_nodes, mesh.n_cells, precision="single")
         K, M = assemble(mesh, youngs_modulus, poisson_ratio, density)
     else:
         K, M = matrices

@@ -265,6 +265,7 @@ def stage_crankshaft(ctx: RunContext) -> None:
     ):
         return
     from cranktrain.flex.assembly import assemble
+    from cranktrain.flex.footprint import check_fe_memory
     from cranktrain.flex.modal import modal_analysis, modes_dataset, modes_from_dataset
     from cranktrain.geometry.crankshaft import mesh_crankshaft
     from cranktrain.geometry.mesh import read_mesh, write_mesh
@@ -288,7 +289,16 @@ def stage_crankshaft(ctx: RunContext) -> None:
     ctx.objects["mesh"] = mesh
 
     material = (mat.youngs_modulus, mat.poisson_ratio, mat.density)
-    matrices = functools.cache(lambda: assemble(mesh, *material))  # shared by modes and reduce
+
+    @functools.cache  # shared by modes and reduce
+    def matrices():
+        # the reduction needs a double-precision factor: refuse a mesh too fine for this
+        # machine now, not in an out-of-memory kill later
+        check_fe_memory(
+            mesh.n_nodes, mesh.n_cells, what=f"the crankshaft mesh of --fidelity {fid.name}"
+        )
+        return assemble(mesh, *material)
+
     ds = _stage(
         ctx,
         "modes",
