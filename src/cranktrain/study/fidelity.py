@@ -45,7 +45,7 @@ FIDELITIES = {
     ),
     # fine: 351k nodes for the three-cylinder crankshaft, the finest mesh whose double-precision
     # factor (8.8 GB; the reduction needs one) fits a 24 GB machine with room to spare: the
-    # whole run took 416 s with a peak of 13.2 GB.  4 mm with fillets at 0.25x their radius
+    # whole run took 382 s (opposed-piston engine: 287 s), with a peak of 13.2 GB.  4 mm with fillets at 0.25x their radius
     # meshed 1.9M nodes and was killed at 24 GB (cranktrain.flex.footprint now refuses such a
     # mesh before assembly).
     "fine": Fidelity("fine", math.radians(0.5), 25 * _RPM, 0.005, 40, 36, 5 * _RPM, 0.6, 25 * _RPM),
