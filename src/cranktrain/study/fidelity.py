@@ -43,10 +43,11 @@ FIDELITIES = {
     "standard": Fidelity(
         "standard", math.radians(1.0), 50 * _RPM, 0.007, 30, 24, 10 * _RPM, 0.8, 50 * _RPM
     ),
-    # fine: 351k nodes for the three-cylinder crankshaft, the finest mesh whose double-precision
-    # factor (8.8 GB; the reduction needs one) fits a 24 GB machine with room to spare: the
-    # whole run took 382 s (opposed-piston engine: 287 s), with a peak of 13.2 GB.  4 mm with fillets at 0.25x their radius
-    # meshed 1.9M nodes and was killed at 24 GB (cranktrain.flex.footprint now refuses such a
-    # mesh before assembly).
+    # fine: 351k nodes for the three-cylinder crankshaft; its double-precision factor (8.8 GB,
+    # and the reduction needs one) fits a 24 GB machine with room to spare: the whole run took
+    # 382 s (opposed-piston engine: 287 s) with a peak of 13.2 GB.  Fillets at 0.5x their
+    # radius would mesh 491k nodes (a factor of about 14 GB); 4 mm with fillets at 0.25x meshed
+    # 1.9M nodes and was killed at 24 GB (cranktrain.flex.footprint now refuses such a mesh
+    # before assembly).
     "fine": Fidelity("fine", math.radians(0.5), 25 * _RPM, 0.005, 40, 36, 5 * _RPM, 0.6, 25 * _RPM),
 }
