@@ -34,7 +34,7 @@ flange_thickness = "14 mm"
 
 [crankshaft.mesh]
 size = "7 mm"                       # ~132k nodes with fillet_size_factor 1.0 (32 s to mesh)
-fillet_size_factor = 1.0            # 0.25 for stress recovery in the fillets (much larger mesh)
+fillet_size_factor = 1.0            # 0.8 for stress recovery in the fillets (larger mesh)
 curved = true
 """
 

@@ -38,7 +38,7 @@ def add_mesh_options(p, *, user_mesh: bool = True, size: bool = True) -> None:
         type=float,
         metavar="F",
         help="element size in fillets as a fraction of the fillet radius "
-        "(default: [crankshaft.mesh].fillet_size_factor, 0.25)",
+        "(default: [crankshaft.mesh].fillet_size_factor, 0.8)",
     )
     p.add_argument(
         "--no-fillet-refinement",

@@ -37,7 +37,7 @@ pistons, not from this section.
 
     [crankshaft.mesh]
     size = "6 mm"                       # global element size
-    fillet_size_factor = 0.25           # element size in fillets = factor x fillet radius
+    fillet_size_factor = 0.8            # element size in fillets = factor x fillet radius
     curved = true                       # mid-edge nodes on the CAD surfaces
 
     [crankshaft.reduction]              # the reduced crankshaft (run, dynamics, reduce)
@@ -128,10 +128,16 @@ class Web:
 
 @dataclass(frozen=True)
 class CrankshaftMeshOptions:
-    """Meshing defaults of the engine file: global size [m], fillet size factor [-], curved."""
+    """Meshing defaults of the engine file: global size [m], fillet size factor [-], curved.
+
+    The default fillet factor is the standard fidelity's: 6 mm with fillets at 0.8x their
+    radius meshes the three-cylinder crankshaft with 199k nodes in 11 s.  0.25 (the default
+    before) meshed 1.86M nodes at 7 mm in 174 s, several times what a 24 GB machine can
+    analyse (:mod:`cranktrain.flex.footprint` refuses it).
+    """
 
     size: float = 0.006
-    fillet_size_factor: float = 0.25
+    fillet_size_factor: float = 0.8
     curved: bool = True
 
 
@@ -403,7 +409,7 @@ def parse_crankshaft(table: Table, throws: Sequence[tuple[float, float]]) -> Cra
     mesh_t = table.table("mesh", {})
     mesh = CrankshaftMeshOptions(
         size=mesh_t.quantity("size", "length", 0.006, positive=True),
-        fillet_size_factor=mesh_t.number("fillet_size_factor", 0.25, positive=True),
+        fillet_size_factor=mesh_t.number("fillet_size_factor", 0.8, positive=True),
         curved=mesh_t.boolean("curved", True),
     )
     mesh_t.done()
