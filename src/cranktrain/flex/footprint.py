@@ -43,6 +43,8 @@ FACTOR_BYTES_REFERENCE = 4.05e9
 FACTOR_DOFS_REFERENCE = 576_510
 #: Exponent of the factor's growth with the DOF (nested dissection in 3-D).
 FACTOR_EXPONENT = 4.0 / 3.0
+#: Memory of a single-precision factor as a share of the double-precision one.
+SINGLE_PRECISION_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -61,8 +63,11 @@ class FEMemory:
 
     def peak(self, precision: str = "double") -> float:
         """Peak of assembly then factorisation, with the factor in `precision`."""
-        share = 0.5 if precision == "single" else 1.0
-        return max(self.assembly, self.matrices + share * self.factor)
+        return max(self.assembly, self.matrices + self.factor_bytes(precision))
+
+    def factor_bytes(self, precision: str = "double") -> float:
+        """The factor in `precision`."""
+        return self.factor * (SINGLE_PRECISION_SHARE if precision == "single" else 1.0)
 
 
 def fe_memory(n_nodes: int, n_cells: int) -> FEMemory:
@@ -94,19 +99,33 @@ def check_fe_memory(
     Returns the estimate; raises :class:`~cranktrain.errors.SolverError` when its peak
     exceeds `available`.
     """
-    from cranktrain.flex.solvers import available_memory
-
     estimate = fe_memory(n_nodes, n_cells)
+    require_memory(
+        estimate.peak(precision),
+        f"{what} has {n_nodes:,} nodes ({3 * n_nodes:,} DOF, {n_cells:,} cells): its "
+        "finite-element analysis",
+        detail=f" (a {precision}-precision factor of about "
+        f"{estimate.factor_bytes(precision) / 1e9:.1f} GB, assembly "
+        f"{estimate.assembly / 1e9:.1f} GB)",
+        hint=" (a larger mesh size or fillet size factor, or a coarser --fidelity)",
+        available=available,
+    )
+    return estimate
+
+
+def require_memory(
+    need: float, what: str, *, detail: str = "", hint: str = "", available: float | None = None
+) -> None:
+    """Raise a :class:`~cranktrain.errors.SolverError` ("`what` needs about … GB`detail` and
+    … GB are available; mesh it coarser`hint`") when `need` [bytes] exceeds `available`
+    (default: :func:`cranktrain.flex.solvers.available_memory`).  The one refusal of the
+    estimate above, of the modes' single-precision path and of the Craig-Bampton factor."""
     if available is None:
+        from cranktrain.flex.solvers import available_memory
+
         available = available_memory()
-    need = estimate.peak(precision)
     if need > available:
         raise SolverError(
-            f"{what} has {n_nodes:,} nodes ({3 * n_nodes:,} DOF, {n_cells:,} cells): its "
-            f"finite-element analysis needs about {need / 1e9:.1f} GB (a {precision}-precision "
-            f"factor of about {estimate.factor / 1e9 * (0.5 if precision == 'single' else 1):.1f}"
-            f" GB, assembly {estimate.assembly / 1e9:.1f} GB) and {available / 1e9:.1f} GB "
-            "are available; mesh it coarser (a larger mesh size or fillet size factor, or a "
-            "coarser --fidelity)"
+            f"{what} needs about {need / 1e9:.1f} GB{detail} and {available / 1e9:.1f} GB are "
+            f"available; mesh it coarser{hint}"
         )
-    return estimate

@@ -217,18 +217,16 @@ def solve_modes(
 
 
 def _check_single_precision_fits(K: sp.spmatrix, double: float, extra: float) -> None:
-    """Refuse the memory-lean path when it cannot fit either: its factor takes about half of
+    """Refuse the memory-lean path when it cannot fit either: its factor takes a share of
     PARDISO's double-precision estimate `double` [bytes], and it keeps ``K - σM`` (12 bytes per
     nonzero) for the refinement next to the Lanczos vectors (`extra` [bytes])."""
-    from cranktrain.flex.solvers import available_memory
+    from cranktrain.flex.footprint import SINGLE_PRECISION_SHARE, require_memory
 
-    need, available = 0.5 * double + 12.0 * K.nnz + extra, available_memory()
-    if need > available:
-        raise SolverError(
-            f"modes of {K.shape[0]:,} DOF: the factor needs {double / 1e9:.1f} GB in double "
-            f"precision and about {need / 1e9:.1f} GB in single precision with the Lanczos "
-            f"vectors, and {available / 1e9:.1f} GB are available; mesh it coarser"
-        )
+    require_memory(
+        SINGLE_PRECISION_SHARE * double + 12.0 * K.nnz + extra,
+        f"modes of {K.shape[0]:,} DOF: the factor",
+        detail=f" in single precision with the Lanczos vectors ({double / 1e9:.1f} GB in double)",
+    )
 
 
 def _shifted(K: sp.spmatrix, M: sp.spmatrix, sigma: float) -> sp.csr_matrix:

@@ -486,12 +486,22 @@ def analyse(matrix) -> PardisoFactor:
     return PardisoFactor(matrix, mtype=REAL_SPD, analyse_only=True)
 
 
-def factorize(matrix, method: str = "pardiso", *, positive_definite: bool = True):
+def factorize(
+    matrix,
+    method: str = "pardiso",
+    *,
+    positive_definite: bool = True,
+    memory_limit: float | None = None,
+    what: str = "the factorisation",
+):
     """Factorise a symmetric matrix with `method`; returns an object with ``solve(b)`` (one
     or several right-hand sides) and ``free()``.
 
     ``positive_definite=False`` selects PARDISO's symmetric-indefinite factorisation.
-    A Cholesky that hits a non-positive pivot is retried as indefinite.
+    A Cholesky that hits a non-positive pivot is retried as indefinite.  With `memory_limit`
+    [bytes] a PARDISO Cholesky is analysed first and refused (a
+    :class:`~cranktrain.errors.SolverError` naming `what`) when PARDISO's estimate of its
+    memory exceeds the limit, before any of it is spent.
     """
     if method == "superlu":
         return SuperLUFactor(matrix)
@@ -499,9 +509,19 @@ def factorize(matrix, method: str = "pardiso", *, positive_definite: bool = True
     if method not in ("pardiso", "pardiso-single"):
         raise ValueError(f"unknown factorisation method {method!r}")
     if positive_definite:
-        try:
-            return PardisoFactor(matrix, mtype=REAL_SPD, precision=precision)
+        checked, factor = memory_limit is not None, None
+        try:  # (a constructor that fails leaves its PARDISO memory to the object's __del__)
+            factor = PardisoFactor(
+                matrix, mtype=REAL_SPD, precision=precision, analyse_only=checked
+            )
+            if checked:
+                from cranktrain.flex.footprint import require_memory
+
+                require_memory(factor.peak_memory, f"{what}: the factor", available=memory_limit)
+            return factor.factorise()
         except SolverError as exc:
+            if factor is not None:
+                factor.free()
             if "-4" not in str(exc):
                 raise
     return PardisoFactor(matrix, mtype=REAL_SYMMETRIC_INDEFINITE, precision=precision)

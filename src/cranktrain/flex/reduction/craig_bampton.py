@@ -104,34 +104,27 @@ class CraigBamptonBasis:
 def _factorise(matrix: sp.spmatrix, spd: bool):
     """One factorisation for the constraint modes and the Lanczos iteration.
 
-    SPD interior stiffness: PARDISO Cholesky (:func:`cranktrain.flex.solvers.analyse`, then
-    the numeric factor once its memory estimate fits in the memory available).
+    SPD interior stiffness: PARDISO Cholesky (:func:`cranktrain.flex.solvers.factorize`),
+    refused before the numeric factorisation when its memory estimate exceeds the memory
+    available.
     Small systems: SuperLU.  Saddle-point matrix (averaging interfaces): PARDISO's general real LU (``mtype=11``, with
     its default scaling and weighted matching), refined in double precision against the
     matrix.  The symmetric-indefinite factor without matching returned wrong solutions
     (relative residual ~1e5) for two or more averaging interfaces: measured.
     """
-    from cranktrain.flex.solvers import analyse, available_memory, factorize
+    from cranktrain.flex.solvers import available_memory, factorize
 
     if matrix.shape[0] < SMALL_SYSTEM:
         return _Refined(matrix, factorize(matrix, "superlu"))
     if not spd:
         return _Refined(matrix, _GeneralLU(matrix))
-    factor = analyse(matrix)  # the factor's memory is known before any of it is spent
-    need, available = factor.peak_memory, available_memory()
-    if need > available:
-        factor.free()
-        raise SolverError(
-            f"Craig-Bampton reduction of {matrix.shape[0]:,} interior DOF: the factor needs "
-            f"{need / 1e9:.1f} GB and {available / 1e9:.1f} GB are available; mesh it coarser"
-        )
-    try:
-        return factor.factorise()
-    except SolverError as exc:  # not positive definite after all: symmetric indefinite
-        factor.free()
-        if "-4" not in str(exc):
-            raise
-        return factorize(matrix, "pardiso", positive_definite=False)
+    return factorize(
+        matrix,
+        "pardiso",
+        positive_definite=True,
+        memory_limit=available_memory(),
+        what=f"Craig-Bampton reduction of {matrix.shape[0]:,} interior DOF",
+    )
 
 
 class _GeneralLU:
