@@ -50,7 +50,7 @@ def test_keys_and_units(engine_dict):
     assert a.masses[1].position == pytest.approx(0.164)
     assert b.speed_ratio == 2 and b.bearing_positions == ()
     m = b.masses[0]
-    assert (m.mass, m.radius, m.unbalance) == pytest.approx((0.12, 0.025, 0.003))
+    assert m.unbalance == pytest.approx(0.12 * 0.025)
     assert b.masses[1].unbalance == 3e-3 and b.masses[1].position == pytest.approx(0.082)
     assert parse_engine(engine_dict).balance_shafts == ()
 
@@ -240,6 +240,9 @@ def test_cli_sizes_a_shaft_that_the_engine_file_takes(tmp_path, capsys):
         ),
         (["--order", "1", "--force", "--position", "82"], "--position: give the unit"),
         (["--order", "1", "--force", "--position", "x mm"], "--position: cannot read"),
+        # the loader's range for a balance-shaft mass: a printed table the engine file refuses
+        # would be no answer
+        (["--order", "1", "--force", "--position", "3 m"], "--position: 3 m lies far outside"),
     ],
 )
 def test_cli_errors_are_one_line(capsys, argv, message):

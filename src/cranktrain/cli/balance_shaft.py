@@ -63,14 +63,18 @@ def run(args) -> int:
     )
     from cranktrain.errors import EngineSpecError
     from cranktrain.spec import load_engine
+    from cranktrain.spec.balance_shaft import check_shaft_position
 
     if not (args.force or args.moment):
         raise EngineSpecError("--force/--moment: give --force, --moment or both")
     target = "both" if args.force and args.moment else ("force" if args.force else "moment")
-    positions = None
-    if args.position:  # parse_quantity refuses non-finite values
-        positions = [parse_length_with_unit(t, "--position") for t in args.position]
     engine = load_engine(args.engine)
+    positions = None
+    if args.position:  # parse_quantity refuses non-finite values; the loader's range for a mass
+        positions = [parse_length_with_unit(t, "--position") for t in args.position]
+        lo, hi = engine.main_bearing_positions[0], engine.main_bearing_positions[-1]
+        for z in positions:
+            check_shaft_position("--position", z, lo, hi)
     omega = parse_speed(args.speed) if args.speed else engine.operating.rated_speed
     include = not args.without_shafts
     fp, fm, mp, mm = rotating_components(engine, args.order, include_shafts=include)

@@ -75,15 +75,7 @@ def free_inertia_loads(
     """
     theta = np.asarray(theta, dtype=float)
     z_ref = default_reference_position(engine) if reference_position is None else reference_position
-    force = np.zeros((2, theta.size))
-    moment = np.zeros((2, theta.size))
-
-    def add(f, z):
-        nonlocal force, moment
-        force = force + f
-        dz = z - z_ref
-        moment = moment + np.stack([-dz * f[1], dz * f[0]])
-
+    loads = []  # (force (2, n), axial position)
     j = 0
     for cyl in engine.cylinders:
         for p in cyl.pistons:
@@ -98,11 +90,23 @@ def free_inertia_loads(
             a_crankpin = -p.crank_radius * crank_direction(theta, p.throw_angle)
             k = p.rod.cg_from_big_end / p.rod.length
             a_rod = (1.0 - k) * a_crankpin + k * a_pin
-            add(-p.piston_group_mass * a_pin - p.rod.mass * a_rod, cyl.position)
+            loads.append((-p.piston_group_mass * a_pin - p.rod.mass * a_rod, cyl.position))
             if p.rotating_mass > 0:
-                add(-p.rotating_mass * a_crankpin, cyl.position)
+                loads.append((-p.rotating_mass * a_crankpin, cyl.position))
     for cw in engine.counterweights:
-        add(cw.mass * cw.radius * crank_direction(theta, cw.angle), cw.position)
+        loads.append((cw.mass * cw.radius * crank_direction(theta, cw.angle), cw.position))
+    return _resultant(loads, z_ref, theta.size)
+
+
+def _resultant(loads, z_ref: float, n: int):
+    """Force ``Σ f`` and pitch/yaw moment ``Σ (z − z_ref) ẑ × f`` of planar forces `loads`
+    (pairs of a ``(2, n)`` block force and its axial position [m])."""
+    force = np.zeros((2, n))
+    moment = np.zeros((2, n))
+    for f, z in loads:
+        dz = z - z_ref
+        force = force + f
+        moment = moment + np.stack([-dz * f[1], dz * f[0]])
     return force, moment
 
 
@@ -114,15 +118,26 @@ def balance_shaft_loads(engine: Engine, theta, reference_position: float | None 
     """
     theta = np.asarray(theta, dtype=float)
     z_ref = default_reference_position(engine) if reference_position is None else reference_position
-    force = np.zeros((2, theta.size))
-    moment = np.zeros((2, theta.size))
-    for shaft in engine.balance_shafts:
-        n = shaft.speed_ratio
-        for m in shaft.masses:
-            f = m.unbalance * n**2 * crank_direction(n * theta, m.phase)
-            dz = m.position - z_ref
-            force = force + f
-            moment = moment + np.stack([-dz * f[1], dz * f[0]])
+    loads = [
+        (
+            m.unbalance
+            * shaft.speed_ratio**2
+            * crank_direction(shaft.speed_ratio * theta, m.phase),
+            m.position,
+        )
+        for shaft in engine.balance_shafts
+        for m in shaft.masses
+    ]
+    return _resultant(loads, z_ref, theta.size)
+
+
+def block_loads(engine: Engine, theta, reference_position: float, include_shafts: bool = True):
+    """Free force and moment on the block at unit crank speed (:func:`free_inertia_loads`),
+    with the balance shafts' (:func:`balance_shaft_loads`) added when `include_shafts`."""
+    force, moment = free_inertia_loads(engine, theta, reference_position)
+    if include_shafts and engine.balance_shafts:
+        s_force, s_moment = balance_shaft_loads(engine, theta, reference_position)
+        force, moment = force + s_force, moment + s_moment
     return force, moment
 
 
@@ -191,6 +206,14 @@ def ellipse_amplitude(cx, cy):
     cx = np.asarray(cx)
     cy = np.asarray(cy)
     return np.sqrt(0.5 * (np.abs(cx) ** 2 + np.abs(cy) ** 2 + np.abs(cx**2 + cy**2)))
+
+
+def load_order_amplitudes(force, moment, cycle_angle: float):
+    """Orders and semi-major amplitudes of a planar force and moment ``(2, ..., n)`` over one
+    cycle (:func:`vector_order_amplitudes` of each): ``orders, force_amp, moment_amp``."""
+    orders, f_amp = vector_order_amplitudes(force[0], force[1], cycle_angle)
+    _, m_amp = vector_order_amplitudes(moment[0], moment[1], cycle_angle)
+    return orders, f_amp, m_amp
 
 
 def vector_order_amplitudes(vx, vy, cycle_angle: float, axis: int = -1):
@@ -332,17 +355,14 @@ def balance_summary(
     cycle = engine.cycle_angle
     theta = np.arange(n_theta) * cycle / n_theta
     z_ref = default_reference_position(engine) if reference_position is None else reference_position
-    force, moment = free_inertia_loads(engine, theta, z_ref)
     w2 = float(omega) ** 2
-    orders, f_amp = vector_order_amplitudes(force[0] * w2, force[1] * w2, cycle)
-    _, m_amp = vector_order_amplitudes(moment[0] * w2, moment[1] * w2, cycle)
-    if engine.balance_shafts:
-        s_force, s_moment = balance_shaft_loads(engine, theta, z_ref)
-        force, moment = force + s_force, moment + s_moment
-        _, rf_amp = vector_order_amplitudes(force[0] * w2, force[1] * w2, cycle)
-        _, rm_amp = vector_order_amplitudes(moment[0] * w2, moment[1] * w2, cycle)
-    else:
-        rf_amp, rm_amp = f_amp, m_amp
+
+    def amplitudes(include_shafts: bool):
+        force, moment = block_loads(engine, theta, z_ref, include_shafts)
+        return load_order_amplitudes(force * w2, moment * w2, cycle)
+
+    orders, f_amp, m_amp = amplitudes(False)
+    rf_amp, rm_amp = amplitudes(True)[1:] if engine.balance_shafts else (f_amp, m_amp)
     f_scale, m_scale = balance_scales(engine, omega)
     items = []
     step = 2.0 * np.pi / cycle
@@ -394,10 +414,7 @@ def rotating_components(
     cycle = engine.cycle_angle
     theta = np.arange(n_theta) * cycle / n_theta
     z_ref = default_reference_position(engine) if reference_position is None else reference_position
-    force, moment = free_inertia_loads(engine, theta, z_ref)
-    if include_shafts and engine.balance_shafts:
-        s_force, s_moment = balance_shaft_loads(engine, theta, z_ref)
-        force, moment = force + s_force, moment + s_moment
+    force, moment = block_loads(engine, theta, z_ref, include_shafts)
     orders, cf = order_spectrum(force, cycle)
     _, cm = order_spectrum(moment, cycle)
     j = int(np.argmin(np.abs(orders - order)))

@@ -21,8 +21,8 @@ from cranktrain.core.balance import (
     balance_shaft_loads,
     default_reference_position,
     free_inertia_loads,
+    load_order_amplitudes,
     order_spectrum,
-    vector_order_amplitudes,
 )
 from cranktrain.core.bearings import main_bearing_forces
 from cranktrain.core.forces import cylinder_frame, slider_crank_forces, unit_motion
@@ -389,13 +389,12 @@ def rigid_analysis(
     z_ref = default_reference_position(engine) if reference_position is None else reference_position
     unit_force, unit_moment = free_inertia_loads(engine, theta, z_ref, motions)
     w2 = omega[:, None] ** 2
-    orders, f_amp = vector_order_amplitudes(unit_force[0], unit_force[1], cycle)
-    _, m_amp = vector_order_amplitudes(unit_moment[0], unit_moment[1], cycle)
+    orders, f_amp, m_amp = load_order_amplitudes(unit_force, unit_moment, cycle)
     if engine.balance_shafts:  # they load the block only: main bearings do not see them
         shaft_force, shaft_moment = balance_shaft_loads(engine, theta, z_ref)
-        f_tot, m_tot = unit_force + shaft_force, unit_moment + shaft_moment
-        _, rf_amp = vector_order_amplitudes(f_tot[0], f_tot[1], cycle)
-        _, rm_amp = vector_order_amplitudes(m_tot[0], m_tot[1], cycle)
+        _, rf_amp, rm_amp = load_order_amplitudes(
+            unit_force + shaft_force, unit_moment + shaft_moment, cycle
+        )
     _, roll = order_spectrum(-torque, cycle, axis=-1)
     keep = orders <= max_order + 1e-9
     roll_amp = np.abs(roll[:, keep])

@@ -38,11 +38,12 @@ def parse_balance_shafts(top: Table, lo: float, hi: float) -> tuple[BalanceShaft
     return tuple(_parse_balance_shaft(t, lo, hi) for t in tables)
 
 
-def _shaft_position(t: Table, key: str, value: float, lo: float, hi: float, field=None) -> None:
-    """A balance-shaft position lies along the engine (at most the bearing span beyond it)."""
+def check_shaft_position(field: str, value: float, lo: float, hi: float) -> None:
+    """A balance-shaft position [m] lies along the engine: between the outer main bearings `lo`
+    and `hi` [m] or at most their span beyond them; else one line naming `field`."""
     if not lo - (hi - lo) <= value <= hi + (hi - lo):
         raise EngineSpecError(
-            f"{field or t.field(key)}: {value:g} m lies far outside the engine (main bearings "
+            f"{field}: {value:g} m lies far outside the engine (main bearings "
             f"{lo:g} m to {hi:g} m; at most their span beyond them)"
         )
 
@@ -74,7 +75,7 @@ def _parse_balance_shaft(t: Table, lo: float, hi: float) -> BalanceShaft:
                 f"{t.field('bearing_positions')}: positions must increase strictly"
             )
         for i, b in enumerate(bearings):
-            _shaft_position(t, "", b, lo, hi, field=f"{t.field('bearing_positions')}[{i}]")
+            check_shaft_position(f"{t.field('bearing_positions')}[{i}]", b, lo, hi)
     t.done()
     return BalanceShaft(
         speed_ratio=int(ratio), masses=masses, bearing_positions=tuple(bearings), name=name
@@ -85,7 +86,6 @@ def _parse_eccentric_mass(t: Table, lo: float, hi: float) -> EccentricMass:
     if t.has("unbalance") and (t.has("mass") or t.has("radius")):
         other = "mass" if t.has("mass") else "radius"
         raise EngineSpecError(f"{t.field(other)}: give unbalance or mass and radius, not both")
-    mass = radius = None
     if t.has("unbalance"):
         unbalance = t.quantity("unbalance", "unbalance", positive=True, **bounds("unbalance"))
     elif t.has("mass") or t.has("radius"):
@@ -98,8 +98,6 @@ def _parse_eccentric_mass(t: Table, lo: float, hi: float) -> EccentricMass:
         )
     phase = t.quantity("phase", "angle")
     position = t.quantity("position", "length", **bounds("position"))
-    _shaft_position(t, "position", position, lo, hi)
+    check_shaft_position(t.field("position"), position, lo, hi)
     t.done()
-    return EccentricMass(
-        unbalance=unbalance, phase=phase, position=position, mass=mass, radius=radius
-    )
+    return EccentricMass(unbalance=unbalance, phase=phase, position=position)

@@ -163,8 +163,8 @@ class Counterweight:
 
 @dataclass(frozen=True)
 class EccentricMass:
-    """One eccentric mass of a balance shaft: unbalance ``m e`` [kg m] (``mass`` [kg] and
-    ``radius`` [m] when given so), phase [rad] and axial position [m].
+    """One eccentric mass of a balance shaft: unbalance ``m e`` [kg m], phase [rad] and axial
+    position [m].
 
     The phase is the mass's angle from ``+y`` at crank angle 0, measured like a throw or
     counterweight angle (positive against the direction of crank rotation): on a shaft turning
@@ -174,8 +174,6 @@ class EccentricMass:
     unbalance: float
     phase: float
     position: float
-    mass: float | None = None
-    radius: float | None = None
 
 
 @dataclass(frozen=True)
