@@ -41,6 +41,7 @@ SI_UNITS: dict[str, str] = {
     "unbalance": "kg*m",
     "angle": "rad",
     "speed": "rad/s",
+    "angular_acceleration": "rad/s**2",
     "pressure": "Pa",
     "stress": "Pa",
     "force": "N",
@@ -58,7 +59,7 @@ SI_UNITS: dict[str, str] = {
 }
 
 #: Kinds whose unit must name an angle (pint takes the radian as dimensionless).
-ANGULAR_KINDS = ("speed",)
+ANGULAR_KINDS = ("speed", "angular_acceleration")
 
 #: Largest magnitude accepted, of the number as written and of its SI value: no quantity of a
 #: crank train comes near it (a Young's modulus is 2e11 Pa, a rigid bearing 1e10 N/m), and
@@ -98,6 +99,8 @@ COMMON_UNITS: dict[str, tuple[str, float]] = {
     "deg": ("rad", math.pi / 180),
     "rad/s": ("rad/s", 1.0),
     "rpm": ("rad/s", 2 * math.pi / 60),
+    "rpm/s": ("rad/s**2", 2 * math.pi / 60),
+    "rad/s^2": ("rad/s**2", 1.0),
     "Pa": ("Pa", 1.0),
     "kPa": ("Pa", 1e3),
     "bar": ("Pa", 1e5),

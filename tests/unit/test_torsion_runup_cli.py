@@ -67,6 +67,8 @@ def test_run_up_file(tmp_path):
         (["--run-up", "3000:x", "--rate", "100"], "--run-up"),
         (["--run-up", "3000:3100", "--rate", "-1"], "--rate"),
         (["--run-up", "3000:3100", "--rate", "fast"], "--rate"),
+        (["--run-up", "3000:3100", "--rate", "5 Hz/s"], "--rate"),  # revolutions or radians?
+        (["--run-up", "3000:3100", "--rate", "100 N m"], "--rate"),
         (["--run-up", "3000:3100", "--rate", "100", "--speeds", "1000:2000:100"], "--speeds"),
         (["--run-up", "3000:3100", "--rate", "100", "--section", "nope"], "--section"),
         (["--run-up", "3000:3100", "--rate", "100", "--misfire", "4"], "--misfire"),
@@ -96,3 +98,14 @@ def test_misfire_steady(tmp_path):
     assert ds.attrs["misfire_cylinder"] == 3
     amp = ds["angle_amplitude"].sel(mass="flywheel")
     assert float(amp.sel(order=0.5).max()) > float(amp.sel(order=1.5).max())
+
+
+def test_rate_units():
+    """``--rate`` is rpm/s unless units are given; rad/s² and rpm/s agree (2π/60)."""
+    import math
+
+    from cranktrain.cli.torsion import parse_rate
+
+    assert parse_rate("100") == parse_rate("100 rpm/s") == pytest.approx(100 * math.pi / 30)
+    assert parse_rate("10 rad/s^2") == 10.0
+    assert parse_rate("600 deg/s^2") == pytest.approx(600 * math.pi / 180)

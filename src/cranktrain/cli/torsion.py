@@ -188,29 +188,18 @@ def parse_ramp(text: str) -> tuple[float, float]:
 
 
 def parse_rate(text: str) -> float:
-    """``--rate`` in rpm/s (a number, or with 'rpm/s' or 'rad/s^2') -> [rad/s²], positive."""
+    """``--rate`` in rpm/s unless units are given ('100 rpm/s', '10 rad/s^2') -> [rad/s²],
+    positive."""
     from cranktrain.errors import EngineSpecError
+    from cranktrain.units import parse_quantity
 
-    t = text.strip().replace(" ", "")
-    factor = math.pi / 30
-    for suffix, f in (
-        ("rpm/s", math.pi / 30),
-        ("rad/s^2", 1.0),
-        ("rad/s**2", 1.0),
-        ("rad/s2", 1.0),
-    ):
-        if t.endswith(suffix):
-            t, factor = t[: -len(suffix)], f
-            break
     try:
-        value = float(t)
+        rate = float(text) * (2 * math.pi / 60)  # as the unit parser converts rpm/s
     except ValueError:
-        raise EngineSpecError(
-            f"--rate: {text!r} is not a speed change (a number in rpm/s, or '100 rpm/s', '10 rad/s^2')"
-        ) from None
-    if not (math.isfinite(value) and value > 0):
+        rate = parse_quantity(text, "angular_acceleration", "--rate")
+    if not (math.isfinite(rate) and rate > 0):
         raise EngineSpecError(f"--rate: {text!r} must be a positive, finite speed change")
-    return value * factor
+    return rate
 
 
 def _check_misfire(engine, cylinder) -> None:
