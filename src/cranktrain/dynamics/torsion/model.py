@@ -236,6 +236,15 @@ class TorsionModel:
             out = out + self.coupling_stiffness
         return out
 
+    def loss_stiffness_matrix(self, frequency: float) -> np.ndarray:
+        """The structural-damping part ``K η`` [N m/rad], (n, n), of the complex stiffness
+        ``K (1 + iη)`` (links and coupling; tabulated links evaluated at `frequency` [Hz])."""
+        f = np.array([frequency], float)
+        out = self._link_matrix(self.link_stiffness(f)[0] * self.link_loss_factor(f)[0])
+        if self.coupling_stiffness is not None:
+            out = out + self.coupling_stiffness * self.coupling_loss_factor
+        return out
+
     def link_stiffness(self, frequency: np.ndarray, *, first: bool = False) -> np.ndarray:
         """Stiffness of every link at each frequency [Hz]: array (len(frequency), m)."""
         f = np.atleast_1d(np.asarray(frequency, float))

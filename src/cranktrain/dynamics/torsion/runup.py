@@ -64,22 +64,14 @@ def time_domain_matrices(model: TorsionModel):
 
     from cranktrain.dynamics.torsion.modes import normal_modes
 
-    fd = model.frequency_dependent
     f_ref = math.nan
-    if np.any(fd):
+    if np.any(model.frequency_dependent):
         modes = normal_modes(model)
         f_ref = float(modes.frequency[modes.elastic()][0])
-        freq = np.array([f_ref])
-    else:
-        freq = np.array([0.0])
+    freq = 0.0 if math.isnan(f_ref) else f_ref  # any value when no link is tabulated
     m = model.mass_matrix()
-    k_link = model.link_stiffness(freq)[0]
-    eta = model.link_loss_factor(freq)[0]
-    k = model._link_matrix(k_link) + np.diag(model.ground_stiffness)
-    k_eta = model._link_matrix(k_link * eta)
-    if model.coupling_stiffness is not None:
-        k = k + model.coupling_stiffness
-        k_eta = k_eta + model.coupling_stiffness * model.coupling_loss_factor
+    k = model.stiffness_matrix(freq)
+    k_eta = model.loss_stiffness_matrix(freq)
     c = model.viscous_damping_matrix()
     if np.any(k_eta):
         w2, phi = eigh(k, m)  # mass-normalised
