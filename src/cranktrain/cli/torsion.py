@@ -145,7 +145,7 @@ def run(args) -> int:
         from cranktrain.flex.reduction.rbody_file import read_reduced_body
 
         body = read_reduced_body(args.rbody)
-    _check_model(engine, body, args.rbody)
+    model = _checked_model(engine, body, args.rbody)
     if not args.quiet:  # after every input is checked: a refusal stays one line
         import sys
 
@@ -158,6 +158,7 @@ def run(args) -> int:
         reduced_body=body,
         reciprocating_inertia=args.reciprocating_inertia,
         misfire=args.misfire,
+        model=model,
     )
     write_dataset(ds, args.output)
     if args.plot:
@@ -249,11 +250,9 @@ def _run_up(args) -> int:
         from cranktrain.flex.reduction.rbody_file import read_reduced_body
 
         body = read_reduced_body(args.rbody)
-    _check_model(engine, body, args.rbody)
+    model = _checked_model(engine, body, args.rbody)
     if args.section is not None:
-        from cranktrain.dynamics.torsion.analysis import engine_torsion_model
-
-        links = engine_torsion_model(engine, body).link_names
+        links = model.link_names
         if args.section not in links:
             raise EngineSpecError(
                 f"--section: no shaft section {args.section!r} (have {', '.join(links)})"
@@ -277,6 +276,7 @@ def _run_up(args) -> int:
         reduced_body=body,
         section=args.section,
         misfire=args.misfire,
+        model=model,
     )
     write_dataset(ds, args.output)
     if not args.quiet:
@@ -293,14 +293,14 @@ def _run_up(args) -> int:
     return 0
 
 
-def _check_model(engine, body, path) -> None:
-    """Build the torsion model of `engine` (on the reduced `body` if given) once before any
+def _checked_model(engine, body, path):
+    """The torsion model of `engine` (on the reduced `body` if given), built once before any
     work, so a bad model is refused in one line, naming ``--rbody`` when the body does not fit."""
     from cranktrain.dynamics.torsion.analysis import engine_torsion_model
     from cranktrain.errors import SolverError
 
     try:
-        engine_torsion_model(engine, body)
+        return engine_torsion_model(engine, body)
     except SolverError as exc:
         if body is None:
             raise

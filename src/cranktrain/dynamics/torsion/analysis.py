@@ -513,6 +513,7 @@ def engine_torsion_analysis(
     reduced_body=None,
     reciprocating_inertia: str | None = None,
     misfire: int | None = None,
+    model: TorsionModel | None = None,
 ) -> xr.Dataset:
     """:func:`torsion_analysis` of an engine file's ``[torsion]`` model, excited by the cylinder
     torques of the rigid crank-train analysis at every speed (their order harmonics from
@@ -539,11 +540,14 @@ def engine_torsion_analysis(
     misfire : int, optional
         Cylinder number (1-based) that misfires: its gas torque is that of its motored
         pressure (:func:`.excitation.engine_cylinder_harmonics`).
+    model : TorsionModel, optional
+        ``engine_torsion_model(engine, reduced_body)`` when the caller has built it already.
     """
     import math
 
     spec = engine.section("torsion")
-    model = engine_torsion_model(engine, reduced_body)
+    if model is None:
+        model = engine_torsion_model(engine, reduced_body)
     recip = spec.reciprocating_inertia if reciprocating_inertia is None else reciprocating_inertia
     fluctuation = None
     if recip == "variable":

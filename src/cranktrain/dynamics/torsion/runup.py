@@ -377,17 +377,20 @@ def engine_run_up(
     section: int | str | None = None,
     misfire: int | None = None,
     rtol: float = 1e-6,
+    model: TorsionModel | None = None,
 ) -> xr.Dataset:
     """:func:`run_up` of an engine file's ``[torsion]`` model excited by the steady analysis's
     cylinder torque harmonics (:func:`.excitation.engine_cylinder_harmonics`, with cylinder
     `misfire` (1-based) motored if given) on a speed grid through the ramp's speeds that
     contains the pressure operating points (between which the gas torque is linear in speed).
+    `model`: ``engine_torsion_model(engine, reduced_body)`` when the caller has built it.
     """
     from cranktrain.dynamics.torsion.analysis import default_orders, engine_torsion_model
     from cranktrain.dynamics.torsion.excitation import engine_cylinder_harmonics, node_excitation
 
     spec = engine.section("torsion")
-    model = engine_torsion_model(engine, reduced_body)
+    if model is None:
+        model = engine_torsion_model(engine, reduced_body)
     max_order = spec.max_order if max_order is None else max_order
     orders = default_orders(max_order, engine.cycle_angle)
     lo, hi = min(start, stop), max(start, stop)
