@@ -129,6 +129,9 @@ def test_m53_factors_refuse_another_geometry(scf_files):
     assert scf.gamma_B is None  # the example has no oil bore
     with pytest.raises(EngineSpecError, match=r"--scf: .* web_thickness = 17 mm, the engine has"):
         m53_factors(ds, 1, replace(throw, web_thickness=0.018))
+    # the FE factors depend on the bores: a file of the unbored throw does not fit a bored one
+    with pytest.raises(EngineSpecError, match=r"crankpin_bore = 0 mm, the engine has 12 mm"):
+        m53_factors(ds, 1, replace(throw, crankpin_bore=0.012))
     with pytest.raises(EngineSpecError, match="has no throw 4"):
         m53_factors(ds, 4, throw)
 
@@ -201,6 +204,11 @@ def test_m53_bad_scf_files_one_line(scf_files, tmp_path, capsys):
     orphan.write_text((folder / "scf.csv").read_text())
     bad_csv = tmp_path / "bad.csv"
     bad_csv.write_text("a,b\n1,2\n")
+    old = tmp_path / "old.nc"  # format 1: no bores among the dimensions
+    first = xr.load_dataset(folder / "scf.nc", engine="h5netcdf")
+    first = first.drop_sel(dimension=["crankpin_bore", "journal_bore"])
+    first.attrs["format"] = "cranktrain-scf 1"
+    first.to_netcdf(old, engine="h5netcdf")
     thicker = _engine_with(tmp_path, 'web_thickness = "17 mm"', 'web_thickness = "18 mm"')
     cases = [
         (["three-cylinder", "--scf", str(tmp_path / "missing.nc")], "--scf: no file"),
@@ -209,6 +217,7 @@ def test_m53_bad_scf_files_one_line(scf_files, tmp_path, capsys):
         (["three-cylinder", "--scf", str(other)], "was not written by `cranktrain scf`"),
         (["three-cylinder", "--scf", str(orphan)], "throw dimensions orphan.throw-dimension.csv"),
         (["three-cylinder", "--scf", str(bad_csv)], "was not written by `cranktrain scf`"),
+        (["three-cylinder", "--scf", str(old)], "without the bores: run `cranktrain scf` again"),
         ([str(thicker), "--scf", str(folder / "scf.nc")], "web_thickness = 17 mm, the engine has"),
         (["opposed-piston", "--scf", str(folder / "scf.nc")], "no throw sits alone"),
     ]

@@ -21,8 +21,10 @@ from cranktrain.durability.scf import (
 )
 from cranktrain.errors import EngineSpecError
 
-#: Format tag of ``scf.nc`` files.
-FORMAT = "cranktrain-scf 1"
+#: Format tag of ``scf.nc`` files (2: the bores among the dimensions).
+FORMAT = "cranktrain-scf 2"
+#: Tags of earlier formats, refused with a request to rerun ``cranktrain scf``.
+OLD_FORMATS = ("cranktrain-scf 1",)
 
 #: Dimensions stored in ``scf.nc`` to recognise the geometry it was computed for.
 DIMENSIONS = (
@@ -33,9 +35,14 @@ DIMENSIONS = (
     "web_thickness",
     "web_width",
     "crank_radius",
+    "crankpin_bore",
+    "journal_bore",
     "crankpin_recess",
     "journal_recess",
 )
+#: The dimensions of format 1 (no bores: its factors cannot be matched to a bored throw).
+_OLD_DIMENSIONS = tuple(d for d in DIMENSIONS if not d.endswith("_bore"))
+_OLD = "was written by an earlier cranktrain without the bores: run `cranktrain scf` again"
 
 
 def scf_dataset(results: list[ThrowSCF], engine_name: str = ""):
@@ -163,6 +170,8 @@ def _read_scf_nc(p):
     import xarray as xr
 
     ds = xr.load_dataset(p, engine="h5netcdf")
+    if ds.attrs.get("format") in OLD_FORMATS:
+        raise EngineSpecError(f"--scf: {p} {_OLD}")
     if ds.attrs.get("format") != FORMAT or "fe" not in ds or "dimensions" not in ds:
         return None
     return ds
@@ -183,6 +192,8 @@ def _read_scf_csv(p):
         return None
     fe = main.set_index(["throw", "factor"])["fe [1]"].to_xarray()
     dimensions = dims.set_index(["throw", "dimension"])["dimensions [m]"].to_xarray()
+    if set(dimensions["dimension"].values) == set(_OLD_DIMENSIONS):
+        raise EngineSpecError(f"--scf: {p} {_OLD}")
     if set(fe["factor"].values) != set(FACTORS) or set(dimensions["dimension"].values) != set(
         DIMENSIONS
     ):
