@@ -130,8 +130,9 @@ def test_invalid_toml(tmp_path):
 
 
 def test_v_twin_firing_angles(engine_dict):
-    """A 90-degree V-twin on one throw: cylinder 2 reaches TDC 90 deg after cylinder 1; the
-    firing angle is its first TDC after cylinder 1 fires (explicit firing_angle overrides)."""
+    """A 90-degree V-twin on one throw: cylinder 1 (tilted -45 deg) reaches TDC at crank angle
+    -45 deg (throw 1 along +y at 0), cylinder 2 90 deg later; each fires at a TDC, cylinder 2 at
+    its first after cylinder 1 (explicit firing_angle overrides)."""
     engine_dict["layout"] = "v"
     engine_dict["cylinder"] = [
         {"throw": 1, "throw_angle": "0 deg", "axis_angle": "-45 deg", "position": 0.0},
@@ -141,7 +142,7 @@ def test_v_twin_firing_angles(engine_dict):
     engine_dict["main_bearing_positions"] = ["-40 mm", "60 mm"]
     del engine_dict["counterweight"], engine_dict["torsion"], engine_dict["crankshaft"]
     e = parse_engine(engine_dict)
-    assert [math.degrees(c.firing_angle) for c in e.cylinders] == pytest.approx([0, 90])
+    assert [math.degrees(c.firing_angle) for c in e.cylinders] == pytest.approx([-45, 45])
 
 
 def test_incompressible_material_is_refused(engine_dict):

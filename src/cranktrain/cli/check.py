@@ -34,6 +34,7 @@ def summary_lines(engine) -> list[str]:
         "",
         "cyl  bore[mm]  CR     piston       R[mm]  L[mm]  lambda  stroke[mm]  m_rec[kg]  m_rot[kg]  firing[deg]",
     ]
+    fa1 = engine.cylinders[0].firing_angle  # firing angles shown from cylinder 1's, as written
     for c in engine.cylinders:
         for j, p in enumerate(c.pistons):
             head = (
@@ -41,7 +42,7 @@ def summary_lines(engine) -> list[str]:
                 if j == 0
                 else " " * 20
             )
-            fire = f"{math.degrees(c.firing_angle):11.1f}" if j == 0 else ""
+            fire = f"{math.degrees(c.firing_angle - fa1):11.1f}" if j == 0 else ""
             rot = p.rotating_mass + p.rod.big_end_mass
             lines.append(
                 f"{head}  {p.name:<11s} {p.crank_radius * 1e3:6.2f} {p.rod.length * 1e3:6.1f}  {p.rod_ratio:6.4f}"
@@ -50,7 +51,7 @@ def summary_lines(engine) -> list[str]:
     order = list(engine.firing_order)
     k = order.index(1)
     order = order[k:] + order[:k]
-    fa = {c.index: c.firing_angle for c in engine.cylinders}
+    fa = {c.index: c.firing_angle - fa1 for c in engine.cylinders}
     angles = [fa[i] for i in order] + [engine.cycle_angle]
     intervals = [math.degrees(b - a) for a, b in itertools.pairwise(angles)]
     lines += ["", "firing intervals [deg]  " + ", ".join(f"{x:.1f}" for x in intervals)]

@@ -44,7 +44,8 @@ _ATTRS = {
     "speed_rpm": ("rpm", "crank speed"),
     "crank_angle": (
         "deg",
-        "crank angle of throw 1 from +y in the direction of rotation, 0 = cylinder 1 firing TDC",
+        "crank angle of throw 1 from +y in the direction of rotation, 0 = cylinder 1 firing TDC "
+        "(of an upright cylinder 1; a tilted one fires at its axis angle)",
     ),
     "cylinder": ("1", "cylinder number"),
     "piston": ("1", "piston number"),
@@ -216,7 +217,8 @@ def cylinder_torque_terms(
     inertia : array (cylinder, crank_angle)
         :math:`H_c` [N m s²].
     crank_angle : array (crank_angle,)
-        The grid [deg], 0 = cylinder 1 firing TDC, end point excluded.
+        The grid [deg], 0 = throw 1 along +y (cylinder 1's firing TDC when it is upright), end
+        point excluded.
     """
     from cranktrain.core.pressure import gas_pressure_traces
 
@@ -510,7 +512,7 @@ def rigid_analysis(
             "moment_reference_position": float(z_ref),
             "conventions": (
                 "SI units; block frame: crankshaft turns at +omega about z, y up along an upright cylinder, "
-                "x = y cross z; crank_angle 0 = cylinder 1 firing TDC; forces on the crankpin are those of the rod, "
+                "x = y cross z; crank_angle 0 = throw 1 along +y (cylinder 1 firing TDC if upright); forces on the crankpin are those of the rod, "
                 "bearing forces those of the crankshaft on the block; free forces and moments are inertia only"
             ),
         }

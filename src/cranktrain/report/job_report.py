@@ -221,7 +221,7 @@ def _section_engine(ctx) -> Section:
                     _fmt(p.reciprocating_mass),
                     _fmt(p.rotating_mass + p.rod.big_end_mass),
                     f"{math.degrees(p.throw_angle):.1f}",
-                    f"{math.degrees(c.firing_angle):.1f}",
+                    f"{math.degrees(c.firing_angle - e.cylinders[0].firing_angle):.1f}",
                 )
             )
     table = Table(

@@ -5,7 +5,9 @@ Conventions (see ``docs/engine-file.md``):
 * The crankshaft turns at ``omega > 0`` about the block ``z`` axis (from the free end/nose
   towards the flywheel).  ``y`` points up along an upright cylinder, ``x = y × z``.
 * Crank angle ``theta`` [rad] is the angle of throw 1 from ``+y``, positive in the direction of
-  rotation; ``theta = 0`` is cylinder 1's firing top dead centre (TDC).
+  rotation; ``theta = 0`` is cylinder 1's firing top dead centre (TDC) when cylinder 1 is
+  upright; a tilted cylinder 1 (V, boxer) fires at its TDC ``theta = psi_1 + gamma_1``
+  (``Cylinder.firing_angle`` is always the crank angle of the cylinder's firing TDC).
 * A throw's ``throw_angle`` ``psi`` is the crank angle at which that throw points along ``+y``
   (its lag behind throw 1).  A cylinder's ``axis_angle`` ``gamma`` tilts its axis from ``+y`` in
   the direction of rotation (V and boxer layouts).  The piston's local crank angle is

@@ -496,7 +496,8 @@ def _check_firing_order(cylinders: list[Cylinder], order: tuple[int, ...], cycle
         if b < a - 1e-9:
             raise EngineSpecError(
                 f"firing_order: {list(order)} has cylinder {j} (firing at "
-                f"{math.degrees(fa[j]):g} deg) after cylinder {i} (at {math.degrees(fa[i]):g} deg); "
+                f"{math.degrees(fa[j] - fa[1]):g} deg) after cylinder {i} (at "
+                f"{math.degrees(fa[i] - fa[1]):g} deg); "
                 "list the cylinders in the order of their firing angles"
             )
 
@@ -511,8 +512,11 @@ def _parse_firing_order(top: Table, n: int) -> tuple[int, ...]:
 
 
 def _assign_firing_angles(cylinders, order, cycle_angle, tables) -> list[Cylinder]:
-    """Firing TDC of each cylinder: cylinder 1 at 0, then each next cylinder in the firing order at
-    its next TDC (a crank angle where its throw lines up with its axis) after the previous one."""
+    """Firing TDC of each cylinder, as a crank angle: cylinder 1 at its TDC ``psi_1 + gamma_1``
+    (0 for an upright cylinder 1 on throw 1; a V or boxer engine's cylinder 1 is tilted), then
+    each next cylinder in the firing order at its next TDC (a crank angle where its throw lines
+    up with its axis) after the previous one.  Explicit ``firing_angle`` values are relative to
+    cylinder 1's TDC, as ``docs/engine-file.md`` says."""
     by_index = {c.index: c for c in cylinders}
     explicit = [c for c in cylinders if not math.isnan(c.firing_angle)]
     if explicit and len(explicit) != len(cylinders):
@@ -535,7 +539,7 @@ def _assign_firing_angles(cylinders, order, cycle_angle, tables) -> list[Cylinde
                     f"{math.degrees(tdc % (2 * math.pi)):g} deg + k 360 deg, from throw_angle and "
                     "axis_angle)"
                 )
-        return cylinders
+        return [replace(c, firing_angle=c.firing_angle + base) for c in cylinders]
     if order[0] != 1:
         k = order.index(1)
         order = order[k:] + order[:k]
@@ -554,7 +558,7 @@ def _assign_firing_angles(cylinders, order, cycle_angle, tables) -> list[Cylinde
             f"firing_order: {list(order)} does not fit the throw angles within one cycle "
             f"(last cylinder would fire at {math.degrees(prev):.1f} deg)"
         )
-    return [replace(c, firing_angle=angles[c.index]) for c in cylinders]
+    return [replace(c, firing_angle=angles[c.index] + base) for c in cylinders]
 
 
 def _default_bearings(cylinders, pitch) -> tuple[float, ...]:
