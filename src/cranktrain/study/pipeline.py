@@ -64,7 +64,11 @@ def sweep_speeds(engine: Engine, fidelity: Fidelity, step: float | None = None) 
     file's step), always including both ends and the rated speed."""
     op = engine.operating
     grid = op.speed_grid(step or fidelity.sweep_step)
-    return np.unique(np.concatenate([grid, [op.speed_max, op.rated_speed]]))
+    ends = np.array([op.speed_max, op.rated_speed])
+    # a grid point that is an end or the rated speed but for round-off (1500 rpm + 5 x 1000 rpm
+    # is not 6500 rpm in rad/s) would be swept twice
+    grid = grid[~np.isclose(grid[:, None], ends[None, :], rtol=1e-9, atol=0.0).any(axis=1)]
+    return np.unique(np.concatenate([grid, ends]))
 
 
 def _cached(
