@@ -37,10 +37,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cranktrain.dynamics.multibody.generalized_alpha import integrate_steps, parameters
 from cranktrain.dynamics.multibody.model import CrankTrainModel
-from cranktrain.dynamics.multibody.time_domain import _parameters, initial_state
+from cranktrain.dynamics.multibody.time_domain import initial_state
 from cranktrain.errors import SolverError
-from cranktrain.progress import progress
 
 
 @dataclass(frozen=True)
@@ -154,7 +154,7 @@ def integrate_drive(
         qi, qdi = initial_state(model, t_init, step)
         q0 = qi if q0 is None else q0
         qd0 = qdi if qd0 is None else qd0
-    am, af, gamma, beta = _parameters(rho_inf)
+    parameters(rho_inf)  # a bad rho_inf is refused before any work
     full = model.expand
 
     def res(x, xd, xdd):
@@ -200,38 +200,30 @@ def integrate_drive(
     z = np.zeros(m)
     M0, _, _ = jacobians(x, xd, z)
     xdd = np.linalg.solve(M0, -res(x[None], xd[None], z[None])[0])
-    a = xdd.copy()
     n_steps = round(duration / step)
     h = step
     ts = h * np.arange(n_steps + 1)
-    X = np.empty((n_steps + 1, m))
-    XD, XDD = np.empty_like(X), np.empty_like(X)
-    X[0], XD[0], XDD[0] = x, xd, xdd
-    iters = np.zeros(n_steps, dtype=int)
-    c = (1 - af) / (1 - am)
-    for i in progress(range(n_steps), desc="time steps", total=n_steps, quiet=quiet):
-        xdd1 = xdd.copy()
-        if i % tangent_interval == 0 or (i > 0 and iters[i - 1] > 4):
-            Me, Ce, Ke = jacobians(x + h * xd + h * h * 0.5 * a, xd + h * a, xdd1)
-            Sinv = np.linalg.inv(Me + (h * gamma * c) * Ce + (h * h * beta * c) * Ke)
-        for it in range(max_iterations):  # noqa: B007 (count used after the loop)
-            a1 = (af * xdd + (1 - af) * xdd1 - am * a) / (1 - am)
-            x1 = x + h * xd + h * h * ((0.5 - beta) * a + beta * a1)
-            xd1 = xd + h * ((1 - gamma) * a + gamma * a1)
-            d = -(Sinv @ res(x1[None], xd1[None], xdd1[None])[0])
-            xdd1 = xdd1 + d
-            sq = max(np.max(np.abs(xdd1[:nf])), xd1[-1] ** 2 * np.max(np.abs(x1[:nf])), 1e-300)
-            sp = max(abs(xdd1[-1]), xd1[-1] ** 2, 1e-12)
-            if np.max(np.abs(d[:nf])) <= newton_tol * sq and abs(d[-1]) <= newton_tol * sp:
-                break
-        else:
-            raise SolverError(f"free drive: Newton did not converge at t = {ts[i + 1]:.6g} s")
-        iters[i] = it + 1
-        a1 = (af * xdd + (1 - af) * xdd1 - am * a) / (1 - am)
-        x = x + h * xd + h * h * ((0.5 - beta) * a + beta * a1)
-        xd = xd + h * ((1 - gamma) * a + gamma * a1)
-        xdd, a = xdd1, a1
-        X[i + 1], XD[i + 1], XDD[i + 1] = x, xd, xdd
+
+    def converged(d, x1, xd1, xdd1):
+        sq = max(np.max(np.abs(xdd1[:nf])), xd1[-1] ** 2 * np.max(np.abs(x1[:nf])), 1e-300)
+        sp = max(abs(xdd1[-1]), xd1[-1] ** 2, 1e-12)
+        return np.max(np.abs(d[:nf])) <= newton_tol * sq and abs(d[-1]) <= newton_tol * sp
+
+    X, XD, XDD, iters = integrate_steps(
+        lambda t, x, xd, xdd: res(x[None], xd[None], xdd[None])[0],
+        lambda t, x, xd, xdd: jacobians(x, xd, xdd),
+        converged,
+        x,
+        xd,
+        xdd,
+        ts,
+        h,
+        rho_inf=rho_inf,
+        max_iterations=max_iterations,
+        refresh=lambda i, iters: i % tangent_interval == 0 or (i > 0 and iters[i - 1] > 4),
+        name="free drive",
+        quiet=quiet,
+    )
     return DriveResult(
         t=ts,
         q=full(X[:, :nf]),

@@ -4,22 +4,9 @@ The unknowns are the free reduced coordinates of :class:`~.model.CrankTrainModel
 pistons are eliminated exactly, ideal supports remove coordinates), so the problem is an ODE
 ``r(q, q̇, q̈, t) = 0`` with a configuration- and time-dependent mass matrix, not a DAE.  It is
 stiff (elastic modes far above the engine orders), so an implicit, second-order scheme with
-controllable high-frequency dissipation is used: the generalized-α method of Chung and
-Hulbert (J. Appl. Mech. 60, 1993) in the form of Arnold and Brüls (Multibody Syst. Dyn. 18,
-2007), which enforces the equations at the step ends and keeps second order for nonlinear
-problems through the acceleration-like variable ``a``:
-
-.. math::
-    q_{n+1} = q_n + h\\dot q_n + h^2(\\tfrac12 - \\beta) a_n + h^2\\beta a_{n+1},\\quad
-    \\dot q_{n+1} = \\dot q_n + h(1-\\gamma) a_n + h\\gamma a_{n+1},
-
-    (1-\\alpha_m) a_{n+1} + \\alpha_m a_n = (1-\\alpha_f)\\ddot q_{n+1} + \\alpha_f \\ddot q_n,
-
-with ``alpha_m = (2 rho - 1)/(rho + 1)``, ``alpha_f = rho/(rho + 1)``, ``gamma = 1/2 + alpha_f -
-alpha_m``, ``beta = (gamma + 1/2)²/4`` from the spectral radius at infinity ``rho_inf``
-(1: no numerical damping — the trapezoidal rule, which conserves the energy of linear
-undamped systems; 0: asymptotic annihilation).  Each step is a Newton iteration on
-``q̈_{n+1}`` with the tangent ``M_e + γ' C_e + β' K_e`` evaluated once per step.
+controllable high-frequency dissipation is used: the generalized-α method
+(:mod:`.generalized_alpha`, shared with the free-rotation solver :mod:`.drive`), the tangent
+``M_e + γ' C_e + β' K_e`` from the model's linearisation.
 
 Hand-written because no library integrates this residual (exudyn would, but it is a test-only
 peer, and its own model of rods/pistons would not be the one we verify against).
@@ -34,9 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from cranktrain.dynamics.multibody.bearings import OcvirkBearing, RigidSupport
+from cranktrain.dynamics.multibody.generalized_alpha import integrate_steps, parameters
 from cranktrain.dynamics.multibody.model import CrankTrainModel
 from cranktrain.errors import SolverError
-from cranktrain.progress import progress
 
 
 @dataclass(frozen=True)
@@ -55,16 +42,6 @@ class TimeResult:
     periodicity: float
     newton_iterations: np.ndarray
     steps_per_cycle: int
-
-
-def _parameters(rho_inf: float):
-    if not 0.0 <= rho_inf <= 1.0:
-        raise SolverError(f"generalized-alpha: rho_inf must lie in [0, 1], got {rho_inf}")
-    am = (2 * rho_inf - 1) / (rho_inf + 1)
-    af = rho_inf / (rho_inf + 1)
-    gamma = 0.5 + af - am
-    beta = 0.25 * (gamma + 0.5) ** 2
-    return am, af, gamma, beta
 
 
 def _point_residual(model: CrankTrainModel, q: np.ndarray, qd: np.ndarray):
@@ -292,7 +269,7 @@ def integrate(
     T = cycle_angle / model.omega
     h = T / steps_per_cycle
     n_steps = round(cycles * steps_per_cycle)
-    am, af, gamma, beta = _parameters(rho_inf)
+    parameters(rho_inf)  # a bad rho_inf is refused before the initial state is computed
     f = model.free
     if q0 is None or qd0 is None:
         q_init, qd_init = initial_state(model, t0, h)
@@ -308,40 +285,29 @@ def integrate(
 
     res = _point_residual(model, q, qd)
 
-    Me, Ce, Ke = tangent(t0, q, qd, np.zeros_like(q))
+    Me, _, _ = tangent(t0, q, qd, np.zeros_like(q))
     qdd = np.linalg.solve(Me, -res(t0, q, qd, np.zeros_like(q)))
-    a = qdd.copy()
     ts = t0 + h * np.arange(n_steps + 1)
-    Q = np.empty((n_steps + 1, q.size))
-    QD, QDD = np.empty_like(Q), np.empty_like(Q)
-    Q[0], QD[0], QDD[0] = q, qd, qdd
-    iters = np.zeros(n_steps, dtype=int)
-    c = (1 - af) / (1 - am)
-    for i in progress(range(n_steps), desc="time steps", total=n_steps, quiet=quiet):
-        t1 = ts[i + 1]
-        qdd1 = qdd.copy()
-        if i % tangent_interval == 0:
-            Me, Ce, Ke = tangent(t1, q + h * qd + h * h * 0.5 * a, qd + h * a, qdd1)
-            S = Me + (h * gamma * c) * Ce + (h * h * beta * c) * Ke
-            lu = np.linalg.inv(S) if q.size <= 400 else None
-        for it in range(max_iterations):  # noqa: B007 (count used after the loop)
-            a1 = (af * qdd + (1 - af) * qdd1 - am * a) / (1 - am)
-            q1 = q + h * qd + h * h * ((0.5 - beta) * a + beta * a1)
-            qd1 = qd + h * ((1 - gamma) * a + gamma * a1)
-            r = res(t1, q1, qd1, qdd1)
-            d = -(lu @ r) if lu is not None else -np.linalg.solve(S, r)
-            qdd1 = qdd1 + d
-            scale = max(np.max(np.abs(qdd1)), model.omega**2 * np.max(np.abs(q1)), 1e-300)
-            if np.max(np.abs(d)) <= newton_tol * scale:
-                break
-        else:
-            raise SolverError(f"generalized-alpha: Newton did not converge at t = {t1:.6g} s")
-        iters[i] = it + 1
-        a1 = (af * qdd + (1 - af) * qdd1 - am * a) / (1 - am)
-        q = q + h * qd + h * h * ((0.5 - beta) * a + beta * a1)
-        qd = qd + h * ((1 - gamma) * a + gamma * a1)
-        qdd, a = qdd1, a1
-        Q[i + 1], QD[i + 1], QDD[i + 1] = q, qd, qdd
+
+    def converged(d, q1, qd1, qdd1):
+        scale = max(np.max(np.abs(qdd1)), model.omega**2 * np.max(np.abs(q1)), 1e-300)
+        return np.max(np.abs(d)) <= newton_tol * scale
+
+    Q, QD, QDD, iters = integrate_steps(
+        res,
+        tangent,
+        converged,
+        q,
+        qd,
+        qdd,
+        ts,
+        h,
+        rho_inf=rho_inf,
+        max_iterations=max_iterations,
+        refresh=lambda i, _: i % tangent_interval == 0,
+        name="generalized-alpha",
+        quiet=quiet,
+    )
     periodicity = np.nan
     if n_steps >= 2 * steps_per_cycle:
         last = Q[-steps_per_cycle - 1 :]
