@@ -400,7 +400,7 @@ def exudyn_crank_train(
     for k, cyl in enumerate(model.cylinders):
         sl = cyl.slider
         # deflected crankpin at t = 0 (turning frame = block frame there)
-        p, v, a = model._pin_kinematics(
+        p, v, a = model.pin_kinematics(
             k, R0[None], q_full[None], qd_full[None], np.zeros((1, body.n))
         )
         st = slider_state(sl, p, v, a)

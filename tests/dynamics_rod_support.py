@@ -101,4 +101,4 @@ def with_rods(model, rod, flexible: bool = True, cylinders=None):
         sl = rigid_slider_like(rod, c.slider)
         use = flexible and (cylinders is None or k in cylinders)
         cyls.append(dataclasses.replace(c, slider=sl, rod=rod if use else None))
-    return dataclasses.replace(model, cylinders=tuple(cyls), _cache={})
+    return dataclasses.replace(model, cylinders=tuple(cyls))

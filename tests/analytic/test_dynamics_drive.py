@@ -38,11 +38,11 @@ def _slider_inertia(model, theta):
 
     theta = np.atleast_1d(theta)
     z = np.zeros((theta.size, model.body.n))
-    R = model._rot(theta)
+    R = model.rotation(theta)
     one, zero = np.ones(theta.size), np.zeros(theta.size)
     J = np.zeros(theta.size)
     for k, c in enumerate(model.cylinders):
-        p, v, a = model._pin_kinematics(k, R, z, z, z, one, zero)
+        p, v, a = model.pin_kinematics(k, R, z, z, z, one, zero)
         J += 2 * slider_energy(c.slider, slider_state(c.slider, p, v, a), p, v)
     return J
 
@@ -110,7 +110,7 @@ def test_run_up_of_the_crankshaft_alone_is_linear_in_time(engine, stiff_body):
     from cranktrain.dynamics.multibody.engine_model import crank_train_model
 
     model = crank_train_model(engine, stiff_body, 0.0, gas=False)
-    model = dataclasses.replace(model, cylinders=(), _cache={})
+    model = dataclasses.replace(model, cylinders=())
     torque = 150.0
     drive = LoadDrive(FLYWHEEL, -torque)
     res = integrate_drive(model, drive, 0.06, 2e-4, omega0=0.0)
@@ -183,7 +183,7 @@ def test_free_rotation_under_gravity_conserves_energy(engine, stiff_body):
     NEWTON = 1e-7
     body = dataclasses.replace(stiff_body, damping=0 * stiff_body.damping)
     full = crank_train_model(engine, body, 25.0, gas=False)
-    one = dataclasses.replace(full, cylinders=full.cylinders[:1], gravity=g, _cache={})
+    one = dataclasses.replace(full, cylinders=full.cylinders[:1], gravity=g)
     res = integrate_drive(one, LoadDrive(FLYWHEEL, 0.0), 0.4, 2e-4, omega0=25.0, newton_tol=NEWTON)
     J = body.spin_inertia + FLYWHEEL + _slider_inertia(one, res.angle)
     c = body.first_moment
@@ -198,7 +198,7 @@ def test_free_rotation_under_gravity_conserves_energy(engine, stiff_body):
     kinetic = 0.5 * (body.spin_inertia + FLYWHEEL) * 25.0**2
     offset = np.array([0.16 * kinetic / (2 * g), 0.0, 0.0])  # m e [kg m]: a 16 % energy swing
     rotor = dataclasses.replace(body, first_moment=offset)
-    alone = dataclasses.replace(full, body=rotor, cylinders=(), gravity=g, _cache={})
+    alone = dataclasses.replace(full, body=rotor, cylinders=(), gravity=g)
     res = integrate_drive(
         alone, LoadDrive(FLYWHEEL, 0.0), 0.4, 2e-4, omega0=25.0, newton_tol=NEWTON
     )

@@ -45,7 +45,7 @@ def _balance(model, res):
 
 
 def test_crankshaft_alone_conserves_its_energy_to_round_off(model):
-    alone = dataclasses.replace(model, cylinders=(), _cache={})
+    alone = dataclasses.replace(model, cylinders=())
     res = _run(alone, 2880, 1.0)
     bal, _e = _balance(alone, res)
     vib = np.max(np.abs(0.5 * np.einsum("ti,ij,tj->t", res.qd, alone.body.mass, res.qd)))

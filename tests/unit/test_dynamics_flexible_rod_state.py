@@ -63,7 +63,7 @@ def test_rod_tangent_blocks_match_finite_differences_of_the_residual(rod):
         load_engine("three-cylinder"), body_from_reduced(synthetic_crank()[0]), 400.0
     )
     model = with_flexible_rods(base, rod)
-    model = dataclasses.replace(model, cylinders=model.cylinders[:1], _cache={})
+    model = dataclasses.replace(model, cylinders=model.cylinders[:1])
     rng = np.random.default_rng(5)
     n = model.n
     idx = model.rod_coordinates(0)

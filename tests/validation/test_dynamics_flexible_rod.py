@@ -48,11 +48,11 @@ def rod():
 
 def _pin_forces(model, t, q, qd, qdd):
     theta = model.theta(t)
-    R = model._rot(theta)
+    R = model.rotation(theta)
     out = []
     for k, cyl in enumerate(model.cylinders):
-        p, v, a = model._pin_kinematics(k, R, q, qd, qdd)
-        st = model.cylinder_state(k, p, v, a, q, qd, qdd, model._gas(cyl, theta))
+        p, v, a = model.pin_kinematics(k, R, q, qd, qdd)
+        st = model.cylinder_state(k, p, v, a, q, qd, qdd, model.gas(cyl, theta))
         out.append(st.force)
     return np.array(out)
 
@@ -90,15 +90,15 @@ def _static_model(engine, crank, rod, gas):
     base = crank_train_model(engine, crank, 0.0, gas=False)
     model = with_rods(base, rod)
     cyl = dataclasses.replace(model.cylinders[0], gas_force=lambda th: gas + 0 * th)
-    return dataclasses.replace(model, cylinders=(cyl, *model.cylinders[1:]), _cache={})
+    return dataclasses.replace(model, cylinders=(cyl, *model.cylinders[1:]))
 
 
 def _chord_load(model, q, gas):
     """Compression of the rod of cylinder 1 from the piston's statics (two-force member):
     gas / cos(psi) with the rod angle of the converged (deflected) crankpin."""
-    R = model._rot(np.zeros(1))
+    R = model.rotation(np.zeros(1))
     z = np.zeros_like(q)
-    p, _, _ = model._pin_kinematics(0, R, q, z, z)
+    p, _, _ = model.pin_kinematics(0, R, q, z, z)
     sl = model.cylinders[0].slider
     w = sl.pin_offset - p[0] @ sl.axes[1]
     ell = ROD_LENGTH + q[0, model.rod_coordinates(0)[0]]
@@ -280,7 +280,7 @@ def test_opposed_piston_pull_rods_flexible_stiff_limit_and_tension():
         cyls = []
         for c, rod in zip(model.cylinders, per_slider, strict=True):
             cyls.append(dataclasses.replace(c, slider=rigid_slider_like(rod, c.slider)))
-        out = dataclasses.replace(model, cylinders=tuple(cyls), _cache={})
+        out = dataclasses.replace(model, cylinders=tuple(cyls))
         if stiff is None:
             return out
         return with_flexible_rods(out, [r.stiffened(stiff) for r in per_slider])

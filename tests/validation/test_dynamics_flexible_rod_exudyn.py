@@ -57,9 +57,9 @@ def _exudyn_rod(model, k, ss, rb, K, M, cycles, steps_per_cycle):
     # our state at t = 0: crankpin, rod coordinates -> CB coordinates in the big-end frame
     t0 = np.zeros(1)
     q, qd, qdd = ss.sample(t0)
-    R = model._rot(model.theta(t0))
-    p, v, _ = model._pin_kinematics(k, R, q, qd, qdd)
-    st = model.cylinder_state(k, p, v, 0 * v, q, qd, qdd, model._gas(cyl, model.theta(t0)))
+    R = model.rotation(model.theta(t0))
+    p, v, _ = model.pin_kinematics(k, R, q, qd, qdd)
+    st = model.cylinder_state(k, p, v, 0 * v, q, qd, qdd, model.gas(cyl, model.theta(t0)))
     idx = model.rod_coordinates(k)
     L = rod.length
 
@@ -105,7 +105,7 @@ def _exudyn_rod(model, k, ss, rb, K, M, cycles, steps_per_cycle):
     # would make the prescribed acceleration, hence the constraint force, jump)
     n_s = ss.q.shape[0]
     tg = ss.period * np.arange(n_s) / n_s
-    pg = model._pin_kinematics(k, model._rot(model.theta(tg)), *ss.sample(tg))[0]
+    pg = model.pin_kinematics(k, model.rotation(model.theta(tg)), *ss.sample(tg))[0]
     coef = np.fft.rfft(pg, axis=0) / n_s
     coef[1:] *= 2.0
     harm = 2 * np.pi / ss.period * np.arange(coef.shape[0])
@@ -197,10 +197,10 @@ def test_exudyn_rod_on_our_crankpin_motion_gives_our_stretch_and_pin_force(setup
     model, ss, rb, K, M = setup
     t, stretch_ex, force_ex = _exudyn_rod(model, 0, ss, rb, K, M, 0.5, 1440)
     q, qd, qdd = ss.sample(t)
-    R = model._rot(model.theta(t))
-    p, v, a = model._pin_kinematics(0, R, q, qd, qdd)
+    R = model.rotation(model.theta(t))
+    p, v, a = model.pin_kinematics(0, R, q, qd, qdd)
     cyl = model.cylinders[0]
-    F = model.cylinder_state(0, p, v, a, q, qd, qdd, model._gas(cyl, model.theta(t))).force
+    F = model.cylinder_state(0, p, v, a, q, qd, qdd, model.gas(cyl, model.theta(t))).force
     stretch = q[:, model.rod_coordinates(0)[0]]
     s_err = np.max(np.abs(stretch_ex - stretch)) / np.max(np.abs(stretch))
     f_err = np.max(np.abs(force_ex - F)[SKIP:]) / np.max(np.abs(F))

@@ -72,7 +72,7 @@ def test_stiff_crankshaft_on_two_bearings_gives_rigid_bearing_forces(engine, red
     body = body_from_reduced(reduced[0]).stiffened(1e4)
     brs = (RigidSupport("journal_1", axial=True), RigidSupport("journal_4"))
     model = crank_train_model(engine, body, W, bearings=brs)
-    alone = dataclasses.replace(model, cylinders=(), _cache={})
+    alone = dataclasses.replace(model, cylinders=())
     theta = np.radians(np.arange(0.0, 720.0, 2.0))
     # reactions need the forcing resolved: 144 harmonics (engine order 72); at 48 the
     # truncated gas-force harmonics leave ~0.13 % of unbalanced load
@@ -107,7 +107,7 @@ def test_zero_speed_constant_gas_load_gives_static_fe_solution(engine, reduced):
     model = crank_train_model(engine, body, 0.0, gas=False)
     gas = 2.0e4
     cyl = dataclasses.replace(model.cylinders[0], gas_force=lambda th: gas + 0 * th)
-    model = dataclasses.replace(model, cylinders=(cyl,), _cache={})
+    model = dataclasses.replace(model, cylinders=(cyl,))
     q = model.expand(model.quasi_static([0.0]))[0]
     # full mesh: the same rigid spiders, journals held radially (journal_1 axially), drive twist held
     itfs = [Interface(i.name, i.nodes, reference=i.reference) for i in rb.interfaces]

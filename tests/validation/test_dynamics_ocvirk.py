@@ -48,11 +48,10 @@ def test_steady_load_eccentricity_matches_the_short_bearing_closed_form(engine, 
         OcvirkBearing("journal_4", viscosity=0.01, **FILM),
     )
     model = crank_train_model(engine, balanced, omega, bearings=brs, gas=False, gravity=130.0)
-    model = dataclasses.replace(model, cylinders=(), _cache={})
+    model = dataclasses.replace(model, cylinders=())
     rigid = dataclasses.replace(
         model,
         bearings=(RigidSupport("journal_1", axial=True), RigidSupport("journal_4")),
-        _cache={},
     )
     qs = rigid.expand(rigid.quasi_static([0.0]))
     ref = dynamics_dataset(rigid, [0.0], qs, 0 * qs, 0 * qs)

@@ -59,7 +59,7 @@ def test_stiff_crankshaft_gives_the_rigid_opposed_piston_loads(engine):
     k = 0
     for j, cyl in enumerate(engine.cylinders):
         for i, p in enumerate(cyl.pistons):
-            pin = np.einsum("tij,j->it", model._rot(theta), model._cache["pins"][k][1])
+            pin = np.einsum("tij,j->it", model.rotation(theta), model.matrices.pins[k][1])
             ref = ref_pin[j, i] + p.rod.big_end_mass * W**2 * pin
             got = np.stack([ds["crankpin_force_x"].values[k], ds["crankpin_force_y"].values[k]])
             # issue 8: < 0.1 % of the peak; measured 3.8e-7 (elastic share at 1e4 x stiffness)

@@ -201,7 +201,7 @@ def with_flexible_rods(model: CrankTrainModel, rods) -> CrankTrainModel:
     if len(rods) != len(model.cylinders):
         raise SolverError(f"{len(rods)} flexible rods for {len(model.cylinders)} sliders")
     cyls = tuple(dataclasses.replace(c, rod=r) for c, r in zip(model.cylinders, rods, strict=True))
-    return dataclasses.replace(model, cylinders=cyls, _cache={})
+    return dataclasses.replace(model, cylinders=cyls)
 
 
 def engine_rod_geometry(engine: Engine, piston, small_end_bore: float | None = None):

@@ -78,6 +78,62 @@ class Cylinder:
 
 
 @dataclass(frozen=True, eq=False)
+class ModelMatrices:
+    """The constant parts of a :class:`CrankTrainModel`'s equations at its speed ``omega``,
+    over all its coordinates (the crankshaft's reduced coordinates, then each flexible rod's),
+    in SI units; built once with the model.
+
+    The residual of the model is ``M q̈ + C q̇ + K q - f`` plus the rods', pistons' and
+    films' forces (:meth:`CrankTrainModel.residual`).
+
+    Attributes
+    ----------
+    n : int
+        Number of coordinates.
+    rods : tuple
+        Per cylinder, the coordinate indices of its flexible rod (None: rigid rod).
+    fixed, free : int arrays
+        Coordinates removed by rigid supports and the drive's twist, and the others.
+    M, C, K : (n, n) arrays
+        Mass, damping (structural + ``omega`` × gyroscopic + bearing) and stiffness (elastic −
+        ``omega²`` × centrifugal softening + bearing) in the turning frame.
+    f : (n,) array
+        Centrifugal load ``omega²`` × the body's centrifugal load vector.
+    Knorm : (n, n) array
+        Elastic plus bearing stiffness without the speed terms (the scale of convergence
+        tests).
+    Kb, Kb0, Kbw : (n_body, n_body) arrays
+        Bearing stiffness in the turning frame (``Kb0 + omega Kbw``), its static part and the
+        coefficient of ``omega`` (damping turned by the frame).
+    Cb : (n_body, n_body) array
+        Bearing damping.
+    springs, film : tuples of (bearing, B)
+        Spring-damper and film bearings with the (2, n) rows ``B`` picking their reference
+        point's ``ux, uy``.
+    pins : tuple of (B, X)
+        Per cylinder, the (2, n) rows of its crankpin's ``ux, uy`` and the pin's undeformed
+        ``x, y`` position [m] in the crank frame.
+    """
+
+    n: int
+    rods: tuple
+    fixed: np.ndarray
+    free: np.ndarray
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    f: np.ndarray
+    Knorm: np.ndarray
+    Kb: np.ndarray
+    Kb0: np.ndarray
+    Kbw: np.ndarray
+    Cb: np.ndarray
+    springs: tuple
+    film: tuple
+    pins: tuple
+
+
+@dataclass(frozen=True, eq=False)
 class CrankTrainModel:
     """Crankshaft (reduced flexible body), rods, pistons and main bearings at constant speed.
 
@@ -103,7 +159,7 @@ class CrankTrainModel:
     drive: str
     free_end: str | None = None
     gravity: float = 0.0
-    _cache: dict = field(default_factory=dict, repr=False)
+    matrices: ModelMatrices = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         b = self.body
@@ -132,8 +188,7 @@ class CrankTrainModel:
         kb = np.zeros((n, n))
         kbw = np.zeros((n, n))  # coefficient of omega in the bearing stiffness
         cb = np.zeros((n, n))
-        springs = []
-        self._cache["film"] = []
+        springs, films = [], []
         for br in self.bearings:
             bx, by, bz = (b.dof(br.reference, c) for c in ("ux", "uy", "uz"))
             if isinstance(br, RigidSupport):
@@ -154,7 +209,7 @@ class CrankTrainModel:
                 springs.append((br, pad(np.stack([bx, by]))))
             elif isinstance(br, OcvirkBearing):
                 kb += br.axial_stiffness * np.outer(bz, bz)
-                self._cache["film"].append((br, pad(np.stack([bx, by]))))
+                films.append((br, pad(np.stack([bx, by]))))
             else:
                 raise SolverError(f"unknown bearing type {type(br).__name__}")
         k = b.dof_index(self.drive, "rz")
@@ -167,9 +222,9 @@ class CrankTrainModel:
         for cyl, idx in zip(self.cylinders, rods, strict=True):
             if idx is not None:
                 knorm[np.ix_(idx, idx)] = cyl.rod.stiffness
-        self._cache.update(
+        matrices = ModelMatrices(
             n=n_total,
-            rods=rods,
+            rods=tuple(rods),
             Knorm=knorm,
             fixed=fixed,
             free=np.setdiff1d(np.arange(n_total), fixed),
@@ -180,22 +235,24 @@ class CrankTrainModel:
             Kb0=kb,
             Kbw=kbw,
             Cb=cb,
-            springs=springs,
+            springs=tuple(springs),
+            film=tuple(films),
             f=pad(w * w * b.centrifugal_load),
-            pins=[
+            pins=tuple(
                 (
                     pad(np.stack([b.dof(c.pin, "ux"), b.dof(c.pin, "uy")])),
                     b.reference_positions[b.reference(c.pin), :2].copy(),
                 )
                 for c in self.cylinders
-            ],
+            ),
         )
+        object.__setattr__(self, "matrices", matrices)  # frozen: set once, here
 
     # ------------------------------------------------------------------ basics
     @property
     def n(self) -> int:
         """Number of coordinates: the crankshaft's, then each flexible rod's."""
-        return self._cache["n"]
+        return self.matrices.n
 
     @property
     def has_flexible_rods(self) -> bool:
@@ -203,16 +260,16 @@ class CrankTrainModel:
 
     def rod_coordinates(self, k: int) -> np.ndarray | None:
         """Indices of cylinder k's flexible-rod coordinates in the full vector (None: rigid)."""
-        return self._cache["rods"][k]
+        return self.matrices.rods[k]
 
     @property
     def free(self) -> np.ndarray:
         """Indices of the unknown coordinates."""
-        return self._cache["free"]
+        return self.matrices.free
 
     @property
     def fixed(self) -> np.ndarray:
-        return self._cache["fixed"]
+        return self.matrices.fixed
 
     @property
     def period(self) -> float:
@@ -230,14 +287,16 @@ class CrankTrainModel:
         return out
 
     @staticmethod
-    def _rot(theta: np.ndarray) -> np.ndarray:
+    def rotation(theta: np.ndarray) -> np.ndarray:
+        """Rotation matrices (N, 2, 2) from the crank frame to block axes at crank angles
+        `theta` [rad]."""
         c, s = np.cos(theta), np.sin(theta)
         return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)  # (N, 2, 2)
 
-    def _pin_kinematics(self, k: int, R, q, qd, qdd, omega=None, alpha=None):
+    def pin_kinematics(self, k: int, R, q, qd, qdd, omega=None, alpha=None):
         """Crankpin centre, velocity and acceleration in block axes, (N, 2) each; ``omega``
         and ``alpha`` (N,) for a varying speed (default: the model's constant speed)."""
-        B, X = self._cache["pins"][k]
+        B, X = self.matrices.pins[k]
         w = self.omega if omega is None else np.asarray(omega, dtype=float)[:, None]
         u, ud, udd = q @ B.T, qd @ B.T, qdd @ B.T
         pr = X + u
@@ -256,12 +315,13 @@ class CrankTrainModel:
         cyl = self.cylinders[k]
         if cyl.rod is None:
             return slider_state(cyl.slider, p, v, a, gas, gravity)
-        i = self._cache["rods"][k]
+        i = self.matrices.rods[k]
         return rod_state(
             cyl.rod, cyl.slider, p, v, a, q[..., i], qd[..., i], qdd[..., i], gas, gravity
         )
 
-    def _gas(self, cyl: Cylinder, theta: np.ndarray) -> np.ndarray:
+    def gas(self, cyl: Cylinder, theta: np.ndarray) -> np.ndarray:
+        """Gas force [N] of `cyl` at crank angles `theta` [rad] (zeros without one)."""
         if cyl.gas_force is None:
             return np.zeros_like(theta)
         return np.asarray(cyl.gas_force(theta), dtype=float) * np.ones_like(theta)
@@ -283,7 +343,7 @@ class CrankTrainModel:
         tau = 0.0
         w = self.omega if omega is None else np.asarray(omega, dtype=float)
         wc = w if omega is None else w[:, None]
-        for br, B in self._cache["film"]:
+        for br, B in self.matrices.film:
             u, ud = q @ B.T, qd @ B.T
             e = np.einsum("tij,tj->ti", R, u)
             v = np.einsum("tij,tj->ti", R, ud + wc * u @ _S.T)
@@ -298,19 +358,19 @@ class CrankTrainModel:
         """Full residual rows (N, n) for full coordinate arrays (N, n) at times t (N,)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         q, qd, qdd = (np.atleast_2d(a) for a in (q, qd, qdd))
-        c = self._cache
+        c = self.matrices
         theta = self.theta(t)
-        R = self._rot(theta)
-        r = qdd @ c["M"].T + qd @ c["C"].T + q @ c["K"].T - c["f"]
+        R = self.rotation(theta)
+        r = qdd @ c.M.T + qd @ c.C.T + q @ c.K.T - c.f
         r = r - self._gravity_load(R)
         for k, cyl in enumerate(self.cylinders):
-            p, v, a = self._pin_kinematics(k, R, q, qd, qdd)
-            st = self.cylinder_state(k, p, v, a, q, qd, qdd, self._gas(cyl, theta), self.gravity)
+            p, v, a = self.pin_kinematics(k, R, q, qd, qdd)
+            st = self.cylinder_state(k, p, v, a, q, qd, qdd, self.gas(cyl, theta), self.gravity)
             f_rot = np.einsum("tji,tj->ti", R, st.force)
-            r = r - f_rot @ c["pins"][k][0]
+            r = r - f_rot @ c.pins[k][0]
             if cyl.rod is not None:
-                r[:, c["rods"][k]] += st.rows
-        if c["film"]:
+                r[:, c.rods[k]] += st.rows
+        if c.film:
             r = r - self._film(R, q, qd)
         return r
 
@@ -330,17 +390,17 @@ class CrankTrainModel:
             np.atleast_1d(np.asarray(a, dtype=float)) for a in (theta, omega, alpha)
         )
         q, qd, qdd = (np.atleast_2d(a) for a in (q, qd, qdd))
-        c, b = self._cache, self.body
+        c, b = self.matrices, self.body
         if self.gravity and b.first_moment is None:
             raise SolverError(
                 "gravity with a free crank rotation needs the body's first moment of mass"
             )
         w, al = omega[:, None], alpha[:, None]
-        R = self._rot(theta)
+        R = self.rotation(theta)
         nb = b.n
         qb, qdb, qddb = q[:, :nb], qd[:, :nb], qdd[:, :nb]
-        rb = qddb @ b.mass.T + qdb @ (b.damping + c["Cb"]).T + w * (qdb @ b.gyroscopic.T)
-        rb = rb + qb @ (b.stiffness + c["Kb0"]).T + w * (qb @ c["Kbw"].T)
+        rb = qddb @ b.mass.T + qdb @ (b.damping + c.Cb).T + w * (qdb @ b.gyroscopic.T)
+        rb = rb + qb @ (b.stiffness + c.Kb0).T + w * (qb @ c.Kbw.T)
         rb = rb - w * w * (qb @ b.centrifugal.T + b.centrifugal_load)
         rb = rb + al * (b.spin_momentum + 0.5 * qb @ b.gyroscopic.T)
         r = np.zeros((len(theta), self.n))
@@ -353,19 +413,19 @@ class CrankTrainModel:
             moment = b.first_moment[None, :2] + qb @ b.translation[:, :2]
             tau -= self.gravity * np.einsum("tj,tj->t", R[:, 0, :], moment)
         for k, cyl in enumerate(self.cylinders):
-            p, v, a = self._pin_kinematics(k, R, q, qd, qdd, omega, alpha)
-            gas = self._gas(cyl, theta)
+            p, v, a = self.pin_kinematics(k, R, q, qd, qdd, omega, alpha)
+            gas = self.gas(cyl, theta)
             st = self.cylinder_state(k, p, v, a, q, qd, qdd, gas, self.gravity)
             F = st.force
-            r = r - np.einsum("tji,tj->ti", R, F) @ c["pins"][k][0]
+            r = r - np.einsum("tji,tj->ti", R, F) @ c.pins[k][0]
             if cyl.rod is not None:
-                r[:, c["rods"][k]] += st.rows
+                r[:, c.rods[k]] += st.rows
             tau += p[:, 0] * F[:, 1] - p[:, 1] * F[:, 0]
-        for br, B in c["springs"]:
+        for br, B in c.springs:
             u, ud = q @ B.T, qd @ B.T
             fs = -br.radial_damping * (ud + w * u @ _S.T) - br.radial_stiffness * u
             tau += u[:, 0] * fs[:, 1] - u[:, 1] * fs[:, 0]
-        if c["film"]:
+        if c.film:
             ff, tf = self._film(R, q, qd, omega, torque=True)
             r = r - ff
             tau += tf
@@ -381,20 +441,20 @@ class CrankTrainModel:
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
         q, qd, qdd = (np.atleast_2d(a) for a in (q, qd, qdd))
-        c = self._cache
+        c = self.matrices
         theta = self.theta(t)
-        R = self._rot(theta)
+        R = self.rotation(theta)
         RT = np.swapaxes(R, 1, 2)
         RS = R @ _S
         w = self.omega
         parts = []
         for k, cyl in enumerate(self.cylinders):
-            B, X = c["pins"][k]
-            gas = self._gas(cyl, theta)
+            B, X = c.pins[k]
+            gas = self.gas(cyl, theta)
             if cyl.rod is not None:
                 parts.append(self._rod_parts(k, R, q, qd, qdd, gas, step))
                 continue
-            p, v, a = self._pin_kinematics(k, R, q, qd, qdd)
+            p, v, a = self.pin_kinematics(k, R, q, qd, qdd)
             hp = step * max(np.linalg.norm(X), 1e-3)
             hv = hp * max(w, 1.0)
             # one vectorised call: unperturbed, then ±p_x, ±p_y, ±v_x, ±v_y
@@ -411,17 +471,17 @@ class CrankTrainModel:
             dC = -(RT @ (Jv @ R + 2 * w * Ja @ RS))
             dM = -(RT @ Ja @ R)
             parts.append((B, dM, dC, dK))
-        return (c["M"], c["C"], c["K"]), parts
+        return (c.M, c.C, c.K), parts
 
     def _rod_parts(self, k, R, q, qd, qdd, gas, step):
         """``(B, dM, dC, dK)`` of a flexible-rod cylinder: local coordinates ``z`` = crankpin
         displacement (turning frame, 2) then the rod's; central differences of the local
         contribution in one vectorised call (exact in the accelerations, where it is affine)."""
-        c = self._cache
+        c = self.matrices
         cyl = self.cylinders[k]
         rod = cyl.rod
-        Bp, X = c["pins"][k]
-        idx = c["rods"][k]
+        Bp, X = c.pins[k]
+        idx = c.rods[k]
         sel = np.zeros((idx.size, self.n))
         sel[np.arange(idx.size), idx] = 1.0
         B = np.vstack([Bp, sel])
@@ -463,7 +523,7 @@ class CrankTrainModel:
         (see :meth:`linear_parts`; film-bearing derivatives by central differences)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         q, qd, qdd = (np.atleast_2d(a) for a in (q, qd, qdd))
-        c = self._cache
+        c = self.matrices
         N, n = len(t), self.n
         w = self.omega
         (M0, C0, K0), parts = self.linear_parts(t, q, qd, qdd, step)
@@ -475,11 +535,11 @@ class CrankTrainModel:
             Me += BT @ (dM @ B)
             Ce += BT @ (dC @ B)
             Ke += BT @ (dK @ B)
-        if c["film"]:
-            R = self._rot(self.theta(t))
+        if c.film:
+            R = self.rotation(self.theta(t))
             h = step * 1e-3
             hv = h * max(w, 1.0)
-            cols = np.flatnonzero(np.any(np.vstack([B for _, B in c["film"]]) != 0, axis=0))
+            cols = np.flatnonzero(np.any(np.vstack([B for _, B in c.film]) != 0, axis=0))
             for i in cols:
                 dq = np.zeros(n)
                 dq[i] = h
@@ -525,18 +585,18 @@ class CrankTrainModel:
         qb, qdb = q[:, : b.n], qd[:, : b.n]
         e = 0.5 * np.einsum("ti,ij,tj->t", qdb, b.mass, qdb)
         e += 0.5 * np.einsum(
-            "ti,ij,tj->t", qb, b.stiffness + self._cache["Kb"] - w * w * b.centrifugal, qb
+            "ti,ij,tj->t", qb, b.stiffness + self.matrices.Kb - w * w * b.centrifugal, qb
         )
         e -= w * w * qb @ b.centrifugal_load
-        R = self._rot(self.theta(t))
+        R = self.rotation(self.theta(t))
         z = np.zeros_like(q)
         for k, cyl in enumerate(self.cylinders):
-            p, v, a = self._pin_kinematics(k, R, q, qd, z)
+            p, v, a = self.pin_kinematics(k, R, q, qd, z)
             st = self.cylinder_state(k, p, v, a, q, qd, z, 0.0, self.gravity)
             if cyl.rod is None:
                 e += slider_energy(cyl.slider, st, p, v, self.gravity)
             else:
-                i = self._cache["rods"][k]
+                i = self.matrices.rods[k]
                 e += rod_energy(cyl.rod, cyl.slider, st, v, q[:, i], qd[:, i], self.gravity)
         return e
 
@@ -545,11 +605,11 @@ class CrankTrainModel:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         q, qd, qdd = (np.atleast_2d(a) for a in (q, qd, qdd))
         theta = self.theta(t)
-        R = self._rot(theta)
+        R = self.rotation(theta)
         tau = np.zeros(len(t))
         for k, cyl in enumerate(self.cylinders):
-            p, v, a = self._pin_kinematics(k, R, q, qd, qdd)
-            gas = self._gas(cyl, theta)
+            p, v, a = self.pin_kinematics(k, R, q, qd, qdd)
+            gas = self.gas(cyl, theta)
             F = self.cylinder_state(k, p, v, a, q, qd, qdd, gas, self.gravity).force
             tau += p[:, 0] * F[:, 1] - p[:, 1] * F[:, 0]
         return tau

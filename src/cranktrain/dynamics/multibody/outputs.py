@@ -130,11 +130,11 @@ def interface_forces(
         theta, wa, aa = model.theta(t), None, None
         r = model.residual(t, q, qd, qdd)
         w = w_film = model.omega
-    R = model._rot(theta)
+    R = model.rotation(theta)
     out: dict[str, np.ndarray] = {}
     for k, cyl in enumerate(model.cylinders):
-        p, v, a = model._pin_kinematics(k, R, q, qd, qdd, wa, aa)
-        st = model.cylinder_state(k, p, v, a, q, qd, qdd, model._gas(cyl, theta), model.gravity)
+        p, v, a = model.pin_kinematics(k, R, q, qd, qdd, wa, aa)
+        st = model.cylinder_state(k, p, v, a, q, qd, qdd, model.gas(cyl, theta), model.gravity)
         f = np.einsum("tji,tj->ti", R, st.force)
         out[cyl.pin] = out[cyl.pin] + f if cyl.pin in out else f
     fr = _bearing_forces(model, R, r, q, qd, w, w_film)
@@ -176,7 +176,7 @@ def dynamics_dataset(
         wa, aa = None, None
         r = model.residual(t, q, qd, qdd)
         w = w_film = model.omega
-    R = model._rot(theta)
+    R = model.rotation(theta)
     n_cyl = len(model.cylinders)
     F = np.empty((n_cyl, len(t), 2))
     rod_axial = np.empty((n_cyl, len(t)))
@@ -187,15 +187,15 @@ def dynamics_dataset(
     tang = np.empty((n_cyl, len(t)))
     z = np.zeros_like(q)
     for k, cyl in enumerate(model.cylinders):
-        gas = model._gas(cyl, theta)
-        p, v, a = model._pin_kinematics(k, R, q, qd, qdd, wa, aa)
+        gas = model.gas(cyl, theta)
+        p, v, a = model.pin_kinematics(k, R, q, qd, qdd, wa, aa)
         st = model.cylinder_state(k, p, v, a, q, qd, qdd, gas, model.gravity)
-        p0, v0, a0 = model._pin_kinematics(k, R, z, z, z, wa, aa)
+        p0, v0, a0 = model.pin_kinematics(k, R, z, z, z, wa, aa)
         st0 = model.cylinder_state(k, p0, v0, a0, z, z, z, gas, model.gravity)
         F[k] = st.force
         idx = model.rod_coordinates(k)
         stretch[k] = 0.0 if idx is None else q[:, idx[0]]
-        s_tdc = cyl.slider.dead_centre_position(float(np.linalg.norm(model._cache["pins"][k][1])))
+        s_tdc = cyl.slider.dead_centre_position(float(np.linalg.norm(model.matrices.pins[k][1])))
         pos[k] = s_tdc - st.piston_position
         pos_rigid[k] = s_tdc - st0.piston_position
         er = p0 / np.linalg.norm(p0, axis=1, keepdims=True)

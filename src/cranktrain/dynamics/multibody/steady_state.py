@@ -117,7 +117,7 @@ def _solve(model, N, T, Q0, oversampling, tol, max_newton, gmres_tol):
         q, d1, d2 = _spectral(Q, Mf, Omega)
         qf, qdf, qddf = full(q), full(d1), full(d2)
         r = _project(model.residual(tf, qf, qdf, qddf)[:, f], N)
-        if model._cache["film"]:
+        if model.matrices.film:
             Me, Ce, Ke = model.linearisation(tf, qf, qdf, qddf)
             Me, Ce, Ke = (A[:, f][:, :, f] for A in (Me, Ce, Ke))
             Mb, Cb, Kb = Me.mean(0), Ce.mean(0), Ke.mean(0)
@@ -214,7 +214,7 @@ def _resample(Q: np.ndarray, N: int) -> np.ndarray:
 def _energy_norm(model, Q: np.ndarray) -> float:
     """max_t ||Q(t)||_K in the (held) stiffness norm, over the free coordinates."""
     f = model.free
-    K = model._cache["Knorm"][np.ix_(f, f)]
+    K = model.matrices.Knorm[np.ix_(f, f)]
     return float(np.sqrt(np.max(np.abs(np.sum((Q @ K) * Q, axis=1)))))
 
 

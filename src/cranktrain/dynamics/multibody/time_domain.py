@@ -62,20 +62,16 @@ def _point_residual(model: CrankTrainModel, q: np.ndarray, qd: np.ndarray):
     def general(t, q, qd, qdd):
         return model.residual([t], full(q), full(qd), full(qdd))[0, f]
 
-    c = model._cache
-    if (
-        c.get("film")
-        or model.has_flexible_rods
-        or type(model).residual is not CrankTrainModel.residual
-    ):
+    c = model.matrices
+    if c.film or model.has_flexible_rods or type(model).residual is not CrankTrainModel.residual:
         return general
     w = float(model.omega)
     ix = np.ix_(f, f)
-    M, C, K = c["M"][ix], c["C"][ix], c["K"][ix]
-    f0 = np.asarray(c["f"], dtype=float)[f]
+    M, C, K = c.M[ix], c.C[ix], c.K[ix]
+    f0 = np.asarray(c.f, dtype=float)[f]
     g = float(model.gravity)
     trans = np.asarray(model.body.translation, dtype=float)[f]  # (n_free, 3)
-    B = np.vstack([pin[0][:, f] for pin in c["pins"]]) if c["pins"] else np.zeros((0, f.size))
+    B = np.vstack([pin[0][:, f] for pin in c.pins]) if c.pins else np.zeros((0, f.size))
     BT = np.ascontiguousarray(B.T)
     pins = []
     for k, cyl in enumerate(model.cylinders):
@@ -83,8 +79,8 @@ def _point_residual(model: CrankTrainModel, q: np.ndarray, qd: np.ndarray):
         E = sl.axes
         pins.append(
             (
-                float(c["pins"][k][1][0]),
-                float(c["pins"][k][1][1]),
+                float(c.pins[k][1][0]),
+                float(c.pins[k][1][1]),
                 float(E[0, 0]),
                 float(E[0, 1]),
                 float(E[1, 0]),
@@ -161,7 +157,7 @@ def initial_state(model: CrankTrainModel, t0: float = 0.0, dt: float | None = No
     """Rigid trajectory plus quasi-static deflection at ``t0``: free (q, q̇) with q̇ from a
     central difference of the quasi-static solution, so start-up transients stay small.
     With film bearings: :func:`film_start` (journals centred)."""
-    if model._cache["film"]:
+    if model.matrices.film:
         return film_start(model, t0, dt)
     if model.omega == 0:
         q = model.quasi_static([t0])[0]
@@ -192,7 +188,7 @@ def film_start(
         else b
         for b in model.bearings
     )
-    held = dataclasses.replace(model, bearings=brs, _cache={})
+    held = dataclasses.replace(model, bearings=brs)
     b = model.body
     if model.omega == 0:
         q = held.expand(held.quasi_static([t0]))[0, model.free]
@@ -202,7 +198,7 @@ def film_start(
     qs = held.expand(held.quasi_static(ts))
     z = np.zeros(model.n)
     r = held.residual([t0], qs[1], z, z)[0]
-    R0 = model._rot(np.array([model.theta(t0)]))[0]
+    R0 = model.rotation(np.array([model.theta(t0)]))[0]
     films = []
     for br in model.bearings:
         if not isinstance(br, OcvirkBearing):
@@ -218,7 +214,7 @@ def film_start(
         films.append((kx, ky, e))
     hf = held.free
     for i, t in enumerate(ts):
-        R = model._rot(np.array([model.theta(t)]))[0]
+        R = model.rotation(np.array([model.theta(t)]))[0]
         for kx, ky, e in films:
             qs[i, kx], qs[i, ky] = R.T @ e  # at rest in the block
         for _ in range(2):  # the shaft's quasi-static shape with the journals displaced
