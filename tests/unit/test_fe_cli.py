@@ -140,10 +140,11 @@ def test_convergence_command(tmp_path, engine_file):
 
 def test_fillet_convergence_command(tmp_path, capsys):
     """Two fillet refinements of the three-cylinder bay at 16 mm: the factors, their band
-    (two meshes: Roache's factor of safety 3 at order 2) and one line for a bad input."""
+    (two meshes: Roache's factor of safety 3 at order 2), a safety factor carried over the
+    levels (inversely proportional to the governing factor) and one line for a bad input."""
     out = tmp_path / "fillets.nc"
     args = ["convergence", "three-cylinder", "--size", "16 mm", "-o", str(out), "-q"]
-    assert main([*args, "--fillet-size-factors", "2", "1.41"]) == 0
+    assert main([*args, "--fillet-size-factors", "2", "1.41", "--safety-factor", "1.5"]) == 0
     table = capsys.readouterr().out
     assert "alpha_B" in table and "two meshes" in table
     ds = xr.load_dataset(out)
@@ -153,6 +154,21 @@ def test_fillet_convergence_command(tmp_path, capsys):
     np.testing.assert_allclose(ds["gci"].isel(throw=0), expected, rtol=1e-12)
     pin = 100 * float(ds["relative_error"].sel(factor=["alpha_B", "alpha_T"]).max())
     assert f"pin {pin:.1f} %" in table  # the safety factor's error, as the run states it
+    achieved = ds["fillet_edge_factor"].values  # the sizes gmsh made, beside the requested
+    assert achieved.shape == (2,) and np.all((achieved > 0.2) & (achieved < 4))
+    assert " ".join(f"{f'{f:.3g} r':>8}" for f in achieved) in table
+    for kind, names in (("pin", ["alpha_B", "alpha_T"]), ("journal", ["beta_B", "beta_T"])):
+        rel = ds["relative_error"].sel(factor=names).values  # (throw, factor)
+        t, j = np.unravel_index(np.argmax(rel), rel.shape)
+        k = ds["scf"].sel(factor=names[j]).values[:, t]
+        by_level = ", ".join(
+            f"{1.5 * k[-1] / v:.3f} ({f} r)" for v, f in zip(k, ("2", "1.41"), strict=True)
+        )
+        governing = f"throw {int(ds['throw'].values[t])} {names[j]}"
+        assert f"{kind} fillets ({governing}): {by_level};" in table, table
+    assert main([*args, "--fillet-size-factors", "2", "1.41", "--safety-factor", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "--safety-factor" in err[-1] and "more than 0" in err[-1]
     assert main([*args, "--fillet-size-factors", "1", "2"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--fillet-size-factors" in err[0] and "decreasing" in err[0]

@@ -46,6 +46,14 @@ def register(sub):
         help="global element size of the fillet study (default: [crankshaft.mesh].size)",
     )
     p.add_argument(
+        "--safety-factor",
+        type=bounded(float, 0.0, above=True),
+        metavar="S",
+        help="with --fillet-size-factors: a fatigue safety factor computed at the finest level "
+        "(e.g. min_safety_factor of a run's durability.nc), carried to every level and to the "
+        "Richardson limit of each fillet kind",
+    )
+    p.add_argument(
         "-n",
         "--modes",
         type=bounded(int, 7, MAX_MODES),
@@ -125,7 +133,7 @@ def run(args) -> int:
 def run_fillets(args) -> int:
     """The fillet study of ``--fillet-size-factors``."""
     from cranktrain.cli.mesh import parse_length, speaker
-    from cranktrain.durability.fillet_error import fillet_convergence
+    from cranktrain.durability.fillet_error import fillet_convergence, safety_factor_levels
     from cranktrain.errors import EngineSpecError
     from cranktrain.results import write_dataset
     from cranktrain.spec import load_engine
@@ -148,6 +156,11 @@ def run_fillets(args) -> int:
         + " ".join(f"{f'{f:.3g} r':>8}" for f in levels)
         + f" {'order p':>8} {'Richardson':>10} {'GCI':>7}  convergence"
     )
+    print(
+        f"{'achieved':>14} "
+        + " ".join(f"{f'{f:.3g} r':>8}" for f in ds["fillet_edge_factor"].values)
+        + "  (median fillet edge / radius)"
+    )
     for t in ds["throw"].values:
         for name in ds["factor"].values:
             one = ds.sel(throw=t, factor=name)
@@ -163,5 +176,18 @@ def run_fillets(args) -> int:
         f"pin {100 * ds.attrs['relative_error_pin']:.1f} %, "
         f"journal {100 * ds.attrs['relative_error_journal']:.1f} %"
     )
+    if args.safety_factor is not None:
+        print(f"safety factor {args.safety_factor:g} at {levels[-1]:.3g} r over fillet refinement:")
+        for kind in ("pin", "journal"):
+            sf = safety_factor_levels(ds, kind, args.safety_factor)
+            print(
+                f"  {kind} fillets ({sf['safety_factor_governing']}): "
+                + ", ".join(
+                    f"{v:.3f} ({f:.3g} r)"
+                    for v, f in zip(sf["safety_factor_by_level"], levels, strict=True)
+                )
+                + f"; observed order {sf['safety_factor_order']:.2f}, Richardson limit "
+                f"{sf['safety_factor_extrapolated']:.3f} ({sf['safety_factor_convergence']})"
+            )
     say(f"results in {args.output}")
     return 0

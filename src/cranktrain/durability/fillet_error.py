@@ -65,8 +65,8 @@ def fillet_convergence(
 
     Variables: ``scf`` (level, throw, factor); ``error`` (absolute, at `at`),
     ``relative_error``, ``gci`` (the finest level's band), ``order`` (observed),
-    ``extrapolated`` and ``state`` over (throw, factor); ``nodes`` and
-    ``fillet_size_factor`` over level.  Attributes ``relative_error_pin`` and
+    ``extrapolated`` and ``state`` over (throw, factor); ``nodes``, ``fillet_size_factor``
+    (requested) and ``fillet_edge_factor`` (achieved) over level.  Attributes ``relative_error_pin`` and
     ``relative_error_journal``: the error of each fillet kind at `at` (module docstring).
     """
     from cranktrain.durability.scf import scf_engine
@@ -142,6 +142,17 @@ def fillet_convergence(
                 "level",
                 [r[0].mesh.get("nodes", 0) for r in results],
                 {"units": "1", "long_name": "nodes of the first bay's mesh"},
+            ),
+            "fillet_edge_factor": (
+                "level",
+                [r[0].mesh["fillet_edge"] / r[0].mesh["fillet_radius"] for r in results],
+                {
+                    "units": "1",
+                    "long_name": "achieved fillet element size / fillet radius (first bay)",
+                    "comment": "median fillet edge length; gmsh does not honour the requested "
+                    "size exactly (measured on the three-cylinder bays: 2 r gives 1.51 r, "
+                    "1.13 r gives 0.98 r), while the index assumes the requested ratios",
+                },
             ),
         },
         coords={
