@@ -45,11 +45,17 @@ Usage::
     python benchmarks/fillet_stress_recovery.py shaft
     python benchmarks/fillet_stress_recovery.py bay --engine three-cylinder --size "16 mm"
     python benchmarks/fillet_stress_recovery.py shaft --recoveries nodal membrane
+    python benchmarks/fillet_stress_recovery.py bay --bay-factors 1.02 1.01 1 0.99 0.98
+
+The last one requests sizes a hair apart: the spread of the factors is the scatter of the
+unstructured mesh at one resolution (no index is computed where the sizes do not decrease).
+Measured figures: docs/fatigue.md ("Why the fillet stress does not converge").
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import sys
 import types
@@ -219,6 +225,10 @@ def principal(s):
 
 
 def gci_text(sizes, values, reference=None):
+    """The index of every three consecutive levels (none where the sizes do not decrease:
+    levels requested a hair apart to measure the scatter at one resolution)."""
+    if any(b >= a for a, b in itertools.pairwise(sizes)):
+        return "sizes do not decrease: no index"
     parts = []
     for i in range(len(values) - 2):
         g = grid_convergence_index(sizes[i : i + 3], values[i : i + 3])

@@ -23,6 +23,12 @@ meshed by the same mesher with the same sizes as the bays, so its relative error
 that of its fillet kind; a safety factor inversely proportional to the stress amplitude then
 carries the same relative error.  ``tests/validation/test_fillet_stress_convergence.py``
 shows the index bracketing published factors of a stepped shaft at these fillet sizes.
+
+Limits (measured, docs/fatigue.md "Why the fillet stress does not converge"): the bending
+factors of the crank bays step up by 10-13 % between fillet elements of 1 r and 0.7 r and
+level off below, so the draft's and the standard's levels lie before the asymptotic range;
+and gmsh does not make the requested fillet sizes (2 r and 1.41 r give median fillet edges of
+1.51 r and 1.43 r), recorded as ``fillet_edge_factor``.
 """
 
 from __future__ import annotations
