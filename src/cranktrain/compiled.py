@@ -2,7 +2,7 @@
 algorithms, long chains of scalar arithmetic per point).
 
 :func:`jit` leaves the function as written and compiles it on its first call, so importing a
-module that holds one costs nothing (numba's import takes about 0.4 s) and the compiled code is
+module that holds one costs nothing (not even numba's import) and the compiled code is
 cached on disk by numba for the next process.
 """
 

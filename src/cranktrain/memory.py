@@ -2,9 +2,9 @@
 
 Why: on virtual machines that hand freed guest memory back to the host (free-page reporting,
 as on the 2-core machines this project is measured on), memory the guest no longer holds costs
-a host page fault when it is first touched.  Measured by touching 1 GiB blocks one after the
-other in a fresh process, with small pages: 0.4 s per GiB for the first 3 GiB (free memory the
-guest still held), then 15-24 s per GiB; memory this process kept after freeing it: 0.16 s.
+a host page fault when it is first touched: touching 1 GiB blocks one after the other in a
+fresh process is fast for the first few GiB (free memory the guest still held), then tens of
+times slower; memory this process kept after freeing it is as fast as the first.
 
 :func:`keep_freed_memory` makes glibc's malloc serve every block from its heap
 (``M_MMAP_MAX = 0``) and never trim it (``M_TRIM_THRESHOLD`` unlimited): freed memory stays
@@ -18,9 +18,9 @@ is what the process holds free that way (the solver's memory check counts it as 
 
 :func:`avoid_huge_pages`: NumPy asks for transparent huge pages (``madvise(MADV_HUGEPAGE)``)
 for every array above 4 MB.  A huge page needs 2 MB of contiguous free memory, which the guest
-rarely holds, so such requests take the slow path above: ``np.ones`` of 1 GiB took 14-15 s
-with huge pages against 0.4 s with small pages (``NUMPY_MADVISE_HUGEPAGE=0``), and a whole
-``cranktrain run`` of the three-cylinder engine at standard fidelity 311 s instead of 352 s.
+rarely holds, so such requests take the slow path above: ``np.ones`` of 1 GiB was tens of
+times slower with huge pages than with small pages (``NUMPY_MADVISE_HUGEPAGE=0``), and a whole
+``cranktrain run`` of the three-cylinder engine at standard fidelity about a tenth slower.
 Every ``cranktrain`` command turns the request off; local Dask workers get the same setting.
 
 Written here because it is two ``mallopt`` calls, one ``mallinfo2`` call through ctypes and one
@@ -116,8 +116,8 @@ def release_freed_memory() -> bool:
     A process under :func:`keep_freed_memory` holds its peak: 6.8 GB after the FE stages of a
     standard-fidelity run.  Memory just freed is still backed by the host for a few seconds,
     so processes started right after get it at the fast first-touch rate instead of the slow
-    one.  The durability sweep of such runs (two fresh workers): 76-87 s in three runs with the
-    memory released, 85-102 s in three without; 66 s when the FE stages came from the cache.
+    one (the two fresh workers of the durability sweep of such runs were measured faster with
+    the memory released than without).
     """
     libc = _libc()
     if libc is None or not hasattr(libc, "malloc_trim"):

@@ -148,9 +148,9 @@ def _write_netcdf(ds: xr.Dataset, target: io.BytesIO) -> None:
 
     The buffer is this call's alone, so no lock beyond a thread lock is needed (h5py
     serialises its calls to HDF5 itself).  ``Dataset.to_netcdf`` asks Dask for a lock fitting
-    its scheduler instead: it imports ``dask.distributed`` (0.2-0.5 s of a whole ``cranktrain
-    rigid`` command) and under a Dask client takes a cluster-wide lock through the scheduler
-    (0.28 s per durability-sweep file on a worker, against 0.15 s).  Dask-backed variables
+    its scheduler instead: it imports ``dask.distributed`` (a large share of a whole
+    ``cranktrain rigid`` command, ``benchmarks/startup.py``) and under a Dask client takes a
+    cluster-wide lock through the scheduler (a round trip per file).  Dask-backed variables
     are computed first (the store writes in-memory arrays only).
     """
     import threading

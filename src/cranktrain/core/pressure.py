@@ -116,7 +116,7 @@ def resample_periodic(x, y, alpha, period: float, method: str = "cubic") -> np.n
     alpha = np.asarray(alpha, dtype=float)
     if method == "linear":
         return np.interp(alpha, x, y, period=period)
-    from scipy.interpolate import CubicSpline  # 0.3 s to import: only for measured traces
+    from scipy.interpolate import CubicSpline  # slow to import: only for measured traces
 
     spline = CubicSpline(np.append(x, x[0] + period), np.append(y, y[0]), bc_type="periodic")
     return spline(x[0] + np.mod(alpha - x[0], period))

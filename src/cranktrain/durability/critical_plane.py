@@ -193,8 +193,8 @@ def _signed_von_mises_abs_max(s):  # pragma: no cover - compiled by numba
     ``φ + π/3`` in ``[π/3, 2π/3]``.  So the sum is non-negative for ``q ≥ p/2``, negative for
     ``q < -p/2``, and in between exactly when ``cos 3φ ≥ 4 (q/p)³ - 3 (q/p)`` (the triple-angle
     formula applied to ``arccos(-q/p) - π/3``), i.e. ``det s' ≥ 8 q³ - 6 q p²`` with ``s'`` the
-    deviator.  One fused loop, compiled (numba): the NumPy form of the same arithmetic took
-    0.39 s of the 2.0 s of one durability-sweep speed (three-cylinder, standard fidelity).
+    deviator.  One fused loop, compiled (numba): the NumPy form of the same arithmetic, a
+    dozen temporaries per node, was a fifth of a durability-sweep speed when profiled.
     Strided input is read in place: the durability sweep's (node, angle, component) views of
     its stress products need no copy.
     """

@@ -17,8 +17,9 @@ Counting ``k`` repetitions of a block therefore gives exactly ``k`` times the cy
 Hand-written, not delegated to ``rainflow`` or pyLife, because those count one signal per call
 in a Python/C loop, while a crankshaft assessment needs 10⁴-10⁶ nodes per speed.  The count is
 a sequential stack algorithm, so it is one small loop per signal compiled with numba: a NumPy
-version stepping all signals along the turning-point index at once took 0.57 s of the 2.4 s of
-one durability-sweep speed (three-cylinder, standard fidelity, profiled), this kernel 0.02 s.
+version stepping all signals along the turning-point index at once was a quarter of a
+durability-sweep speed when profiled, this kernel a small fraction of it
+(``benchmarks/fatigue.py`` times the whole assessment).
 The tests compare the cycles with both packages.
 """
 

@@ -81,8 +81,8 @@ def _scatter_add(out: np.ndarray, index: np.ndarray, values: np.ndarray) -> None
 
 def _accumulate(out: np.ndarray, inverse: np.ndarray, values: np.ndarray) -> None:
     """``out[inverse] += values``, summing duplicates: one compiled pass over the entries
-    (NumPy needs one ``bincount`` per component over the batch's index range; measured on the
-    192k-node crankshaft: assembly 6.6-7.7 s against 9.1-9.7 s, same matrices to 4e-16)."""
+    (NumPy needs one ``bincount`` per component over the batch's index range; measured faster
+    on the 192k-node crankshaft, same matrices to 4e-16)."""
     if values.ndim == 1:
         out, values = out.reshape(-1, 1), values.reshape(-1, 1)
     _scatter_add(out, inverse.ravel(), values)
@@ -181,7 +181,7 @@ def assemble(
 def _repeat_components(data: np.ndarray, cols: np.ndarray, indptr: np.ndarray, n: int):
     """``M_s ⊗ I₃`` as CSR (node-major DOFs) from the CSR arrays of the scalar matrix ``M_s``:
     row ``3 i + a`` holds row ``i`` of ``M_s`` at columns ``3 j + a``.  Index arithmetic in
-    place of ``scipy.sparse.kron`` (measured at 131k nodes: 4.5 s for kron)."""
+    place of ``scipy.sparse.kron`` (which was slow at 131k nodes, measured)."""
     lengths = np.diff(indptr)
     row = np.repeat(np.arange(n), lengths)
     offset = np.arange(data.size) - indptr[row]

@@ -20,10 +20,10 @@ spectrum of a crankshaft held at every journal and pin comes in clusters of six 
 slowly: 94 solves for 30 modes of the 192k-node crankshaft with ARPACK, against 23 block solves
 of six right-hand sides here, and a six-column solve with the sparse factor costs 2.5-2.8 times
 a one-column one (it reads the factor once).  Measured on that crankshaft after the free-free
-stage, as in ``cranktrain run``, in both orders: 36.1 and 36.4 s against ARPACK's 45.9 and 45.8
-s, eigenvalues equal to 3e-15.  The free-free modes are not clustered, but the block solves
-still win: 17 six-column solves against ARPACK's 62 one-column ones, 29.0-35.6 s against
-36.0-41.8 s (same factor, alternating; frequencies equal to 6e-12).  SciPy's ``lobpcg`` is a
+stage, as in ``cranktrain run``, in both orders, it was faster than ARPACK with eigenvalues
+equal to 3e-15.  The free-free modes are not clustered, but the block solves still win: 17
+six-column solves against ARPACK's 62 one-column ones (same factor, alternating; frequencies
+equal to 6e-12; ``benchmarks/modes.py``).  SciPy's ``lobpcg`` is a
 block method but converges at the rate of the block's spectral gap, and no other maintained
 SciPy-level library offers a block Lanczos.
 
@@ -140,7 +140,7 @@ def block_lanczos(
     # the basis as a list of (n, b) column-major blocks rather than one preallocated (n, limit)
     # array: each block is allocated when it is needed, from memory the process has already
     # touched where it can be, whereas the columns of a large fresh array each cost a page fault
-    # when first written (measured on the 192k-node crankshaft: 8.7 s of a 30 s solve)
+    # when first written (a large share of a solve of the 192k-node crankshaft, measured)
     V = [np.asfortranarray(X)]
     T = np.zeros((limit + b, limit + b))  # block tridiagonal projection of OP
     MV, previous = MX, None

@@ -65,8 +65,7 @@ def upper_triangle(matrix, index: np.ndarray | None = None) -> sp.csr_matrix:
     submatrix ``A[index][:, index]`` (`index` increasing), as sorted CSR.
 
     Built with one boolean mask on the CSR arrays: ``scipy.sparse.triu`` goes through COO
-    (measured on a 9.5M-nonzero stiffness 0.19 s and 183 MB of temporaries, against 0.15 s and
-    108 MB), and the submatrix is never formed whole (the interior stiffness of a 576k-DOF
+    (on a 9.5M-nonzero stiffness 183 MB of temporaries, against 108 MB), and the submatrix is never formed whole (the interior stiffness of a 576k-DOF
     crankshaft: 0.27 GB instead of 0.5 GB for ``A[index][:, index]`` plus as much again for
     ``A[index]``).  A matrix that is already upper triangular comes back as it is (no copy).
     """
@@ -190,8 +189,7 @@ class PardisoFactor:
         ip[34] = 1  # zero-based indices
         # variable-block (VBSR) storage of the factor's supernodes for the double-precision
         # Cholesky: node-major tet10 matrices are 3 x 3 blocks; measured at 591k DOF: peak
-        # memory 3.93 instead of 4.62 GB, factorisation CPU 39 s instead of 50 s (shared
-        # machine), same solve time
+        # memory 3.93 instead of 4.62 GB and a faster factorisation, same solve time
         ip[36] = -80 if (self.mtype == REAL_SPD and precision == "double") else 0
         self.refinement_steps = 0  # steps used by the last single-precision solve
         self.krylov_refinement = False  # ... and whether it needed GMRES corrections
@@ -365,8 +363,8 @@ def mass_operator(M: sp.spmatrix, *, calls: int = 200) -> spla.LinearOperator:
     When ``M`` is a scalar mass repeated on the three displacement components (tet10
     consistent mass, node-major DOFs: ``M = M_s ⊗ I₃``), the operator multiplies the scalar
     mass with the (nodes, 3) array, reading a third of the entries; otherwise ``M`` itself.
-    Measured on the 192k-node crankshaft, 2 cores: 5-10 ms per product against 21-34 ms for
-    SciPy's product with the scalar mass and 31 ms with ``M``.  `calls`: expected number of products
+    Several times faster than SciPy's product with the scalar mass or with ``M`` on the
+    192k-node crankshaft (``benchmarks/sparse_products.py``).  `calls`: expected number of products
     (an eigen-solve of 30 modes takes about 180).  The attribute ``scalar`` tells which form
     was taken.
     """

@@ -5,10 +5,10 @@ eigen-solves multiply the mass matrix with a Lanczos vector about 180 times per 
 reduction multiplies the stiffness and the mass with the whole basis; the 2-core machines this
 project is measured on then leave one core idle.  MKL's inspector-executor sparse BLAS
 (``mkl_sparse_d_mm``) runs the same product on all cores.  MKL is already loaded for PARDISO
-(through :mod:`pypardiso`), so this costs no dependency.  Measured on the 192k-node crankshaft
-(scalar consistent mass, 5.0M nonzeros, 2 cores; ``benchmarks/sparse_products.py``): 5-10 ms
-against SciPy's 21-34 ms for one vector, 145-179 ms against 662-723 ms for 30 of them, and
-0.77 s against 2.5 s for the stiffness (45M nonzeros) times the reduction's 84 basis vectors.
+(through :mod:`pypardiso`), so this costs no dependency.  On the 192k-node crankshaft (scalar
+consistent mass, 5.0M nonzeros, 2 cores) it is several times faster than SciPy for one vector,
+for 30 of them and for the stiffness (45M nonzeros) times the reduction's 84 basis vectors
+(``benchmarks/sparse_products.py``).
 
 Written here because it is four MKL calls through ctypes (create, hint, optimise, multiply),
 as :class:`cranktrain.flex.solvers.PardisoFactor` is for PARDISO; no maintained Python package
@@ -132,8 +132,8 @@ class SparseProduct:
         if self._handle is None or x.size == 0:
             return np.asarray(self._scipy @ x)
         k = 1 if x.ndim == 1 else x.shape[1]
-        # row-major only: MKL's column-major product took 2.4 s against 0.78 s for the same
-        # (576k, 84) block (measured), far more than the copy
+        # row-major only: MKL's column-major product was about three times slower for the
+        # same (576k, 84) block (measured), far more than the copy
         x = np.ascontiguousarray(x)
         y = np.empty((m,) if x.ndim == 1 else (m, k))
         status = self._lib.mkl_sparse_d_mm(

@@ -45,8 +45,8 @@ FIDELITIES = {
         "standard", math.radians(1.0), 50 * _RPM, 0.007, 30, 24, 10 * _RPM, 0.8, 50 * _RPM
     ),
     # fine: 351k nodes for the three-cylinder crankshaft; its double-precision factor (8.8 GB,
-    # and the reduction needs one) fits a 24 GB machine with room to spare: the whole run took
-    # 382 s (opposed-piston engine: 287 s) with a peak of 13.2 GB.  Fillets at 0.5x their
+    # and the reduction needs one) fits a 24 GB machine with room to spare: the whole run
+    # peaked at 13.2 GB.  Fillets at 0.5x their
     # radius would mesh 491k nodes (a factor of about 14 GB); 4 mm with fillets at 0.25x meshed
     # 1.9M nodes and was killed at 24 GB (cranktrain.flex.footprint now refuses such a mesh
     # before assembly).

@@ -40,7 +40,7 @@ def _evaluate(
 ) -> xr.Dataset:
     """Compute and store one speed (unless its file exists), and return the file's content:
     the client gets exactly what a resumed sweep would read from disk, without reading the
-    files itself one after another (~0.16 s each)."""
+    files itself one after another."""
     path = speed_file(Path(folder), prefix, speed)
     if not path.exists():
         ds = task(speed)

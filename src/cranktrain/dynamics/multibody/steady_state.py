@@ -21,7 +21,7 @@ harmonics is raised until the estimated change of the response from doubling it 
 ``tolerance`` of its peak; the estimate is made harmonic by harmonic, so the next ``H`` is the
 smallest one (at most ``2H``) whose predicted remaining truncation is below half the tolerance,
 rather than ``2H`` itself (three-cylinder engine at standard fidelity, 2000-4000 rpm: 54-63
-instead of 96 harmonics, 1.0 -> 0.5 s per speed, each answer within the tolerance).
+instead of 96 harmonics, each answer within the tolerance).
 
 Hand-written: a Newton-Krylov loop around SciPy's GMRES and FFT with a problem-specific
 preconditioner; no library solves this residual.
