@@ -131,8 +131,16 @@ def _check_durability_vtus(out: Path, dur: xr.Dataset) -> None:
         one = dur.isel(speed=k)
         defined = m.point_data["defined"] == 1
         assert defined.mean() > 0.99
+        for field, var in (
+            ("safety_factor", "fillet_safety_factor"),
+            ("stress_amplitude", "fillet_stress_amplitude"),
+            ("mean_stress", "fillet_mean_stress"),
+        ):
+            np.testing.assert_array_equal(m.point_data[field][defined], one[var].values[defined])
+        # the stress field of that speed, at every node
+        assert dur["fillet_max_von_mises"].attrs["units"] == "Pa"
         np.testing.assert_array_equal(
-            m.point_data["safety_factor"][defined], one["fillet_safety_factor"].values[defined]
+            m.point_data["max_von_mises"], one["fillet_max_von_mises"].values
         )
         np.testing.assert_array_equal(m.point_data["fillet_spurious"], dur["fillet_spurious"])
         # the speed's minimum, at its critical node, over the nodes not set aside

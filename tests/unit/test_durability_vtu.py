@@ -56,6 +56,10 @@ def _sweep(mesh) -> xr.Dataset:
                 ("speed", "fillet_node"),
                 (1e-9 / sf**5).astype(np.float32),
             ),
+            "fillet_max_von_mises": (  # defined also where no cycle damages
+                ("speed", "fillet_node"),
+                rng.uniform(5e6, 400e6, (s, n)).astype(np.float32),
+            ),
             "min_safety_factor": ("speed", sf[np.arange(s), crit]),
             "critical_node": ("speed", nodes[crit]),
         },
@@ -144,6 +148,10 @@ def test_every_speed_in_a_pvd_time_series(written, box_mesh):
         ):
             assert m.point_data[field].dtype == np.float32
             np.testing.assert_array_equal(m.point_data[field][defined], one[var].values[defined])
+        # the cycle maximum of von Mises at every node, the undamaged one too
+        np.testing.assert_array_equal(
+            m.point_data["max_von_mises"], one["fillet_max_von_mises"].values
+        )
         assert float(m.field_data["speed_rpm"][0]) == pytest.approx(RPM[k], rel=1e-12)
         assert float(m.field_data["safety_factor_clip"][0]) == 3 * REQUIRED
 

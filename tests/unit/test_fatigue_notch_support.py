@@ -8,12 +8,12 @@ support from the FE stress gradient.
   coarse synthetic crankshaft of tests/dynamics_support.py: the notch support of each fillet
   node is FKM's ``n(G)`` of its stress gradient, and with FKM Haigh (homogeneous of degree
   one) each node's safety factor is ``n`` times the one without support.
+* The sweep keeps each fillet node's cycle maximum of von Mises (``fillet_max_von_mises``).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 
 import numpy as np
@@ -82,15 +82,26 @@ def notch_case(small_rbody, tmp_path_factory):
     return small_rbody, str(plain), str(notch)
 
 
-def test_sweep_notch_support_is_fkm_n_of_the_fe_gradient(notch_case):
-    from cranktrain.spec import load_engine
+def _sweep_speed(rbody: str, engine: str):
     from cranktrain.study.durability_sweep import speed_durability
 
-    rbody, plain, notch = notch_case
-    run = functools.partial(
-        speed_durability, 2600 * math.pi / 30, rbody_path=rbody, harmonics=6, n_angles=36
+    return speed_durability(
+        2600 * math.pi / 30, engine_path=engine, rbody_path=rbody, harmonics=6, n_angles=36
     )
-    a, b = run(engine_path=plain), run(engine_path=notch)
+
+
+@pytest.fixture(scope="module")
+def plain_speed(notch_case):
+    """One speed of the sweep without notch support (2600 rpm, 6 harmonics, 36 angles)."""
+    rbody, plain, _ = notch_case
+    return _sweep_speed(rbody, plain)
+
+
+def test_sweep_notch_support_is_fkm_n_of_the_fe_gradient(notch_case, plain_speed):
+    from cranktrain.spec import load_engine
+
+    rbody, _, notch = notch_case
+    a, b = plain_speed, _sweep_speed(rbody, notch)
     assert "fillet_notch_support" not in a
     G, n = b["fillet_stress_gradient"].values, b["fillet_notch_support"].values
     rm = load_engine(notch).materials["crankshaft"].tensile_strength
@@ -105,3 +116,22 @@ def test_sweep_notch_support_is_fkm_n_of_the_fe_gradient(notch_case):
     k = int(np.argmin(np.where(spurious, np.inf, b["fillet_safety_factor"].values)))
     assert float(b["hot_spot_notch_support"]) == pytest.approx(float(n[k]), rel=1e-6)
     assert int(b["critical_node"]) == int(b["fillet_node"][k])
+
+
+def test_sweep_keeps_the_cycle_maximum_of_von_mises(notch_case, plain_speed):
+    """``fillet_max_von_mises``: the signed von Mises history has ``|s| = von Mises``, and its
+    largest rainflow cycle (the governing one: measured at all 36 fillet nodes) runs from its
+    minimum to its maximum, so ``amplitude + |mean|`` of that cycle is the cycle maximum of
+    von Mises (float32 rounding: measured within 1.2e-7); at the critical node it is the
+    maximum of the hot spot's von Mises history."""
+    from cranktrain.durability.engine_fatigue import fatigue_settings
+    from cranktrain.spec import load_engine
+
+    assert fatigue_settings(load_engine(notch_case[1])).method == "signed-von-mises"
+    ds = plain_speed
+    peak = ds["fillet_max_von_mises"]
+    assert peak.attrs["units"] == "Pa" and peak.dims == ("fillet_node",)
+    a, m = ds["fillet_stress_amplitude"].values, ds["fillet_mean_stress"].values
+    np.testing.assert_allclose(a + np.abs(m), peak.values, rtol=3e-7)
+    k = int(np.nonzero(ds["fillet_node"].values == int(ds["critical_node"]))[0][0])
+    assert float(peak[k]) == pytest.approx(float(ds["hot_spot_von_mises"].max()), rel=1e-7)

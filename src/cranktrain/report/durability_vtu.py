@@ -27,6 +27,8 @@ Point data (float32 for the results, int32 for flags and numbers):
 
 * ``safety_factor``, ``safety_factor_clipped`` [-], ``stress_amplitude``, ``mean_stress`` [Pa]
   (of the governing cycle) and ``damage`` (Miner damage per engine cycle);
+* ``max_von_mises`` [Pa]: the largest von Mises stress of the node over the engine cycle
+  (``fillet_max_von_mises``; a sweep from before it was kept has none), defined everywhere;
 * ``defined``: 1 where all of those are finite.  0 only at a node without any damaging cycle
   (an infinite safety factor): there both safety factors carry the clip value and the
   stresses and damage 0;
@@ -109,6 +111,8 @@ def _point_data(one, clip: float) -> dict[str, np.ndarray]:
         **{k: np.where(defined, v, 0.0).astype(np.float32) for k, v in results.items()},
         "defined": defined.astype(np.int32),
     }
+    if "fillet_max_von_mises" in one:
+        data["max_von_mises"] = np.asarray(one["fillet_max_von_mises"].values, dtype=np.float32)
     nodes = np.asarray(one["fillet_node"].values, dtype=np.int64)
     if "fillet_spurious" in one.coords or "fillet_spurious" in one:
         data["fillet_spurious"] = np.asarray(one["fillet_spurious"].values, dtype=np.int32)

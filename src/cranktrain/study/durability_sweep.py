@@ -21,6 +21,11 @@ import xarray as xr
 #: Fillet nodes per stress block of a durability task (720 angles: 8 MB per block).
 _STRESS_BLOCK = 256
 
+#: Version of the per-speed result's variables, part of the sweep's cache key (a cache entry
+#: written before a variable was added is recomputed, never merged without it).  2: the cycle
+#: maximum of von Mises at every fillet node (``fillet_max_von_mises``).
+RESULT_LAYOUT = 2
+
 
 @functools.lru_cache(maxsize=2)
 def _reduced(rbody_path: str):
@@ -256,6 +261,7 @@ def speed_durability(
         )
         support = settings.notch_support(G)
     res = assess_nodes(blocks, crit, method=method, nodes=nodes, strength_factor=support)
+    peak = np.concatenate([von_mises(b).max(axis=1) for b in blocks()])
     sf = res["safety_factor"].values
     k = critical_row(sf, _spurious_rows(rbody_path))
     rc = resonance_check(model, ss, engine.cycle_angle)
@@ -299,6 +305,11 @@ def speed_durability(
                 ("fillet_node",),
                 res["mean_stress"].values.astype(np.float32),
                 {"units": "Pa", "long_name": "mean stress of the governing cycle"},
+            ),
+            "fillet_max_von_mises": (
+                ("fillet_node",),
+                peak.astype(np.float32),
+                {"units": "Pa", "long_name": "maximum von Mises stress over the engine cycle"},
             ),
             "fillet_damage": (
                 ("fillet_node",),

@@ -499,7 +499,7 @@ def stage_durability(ctx: RunContext) -> None:
         return
     from cranktrain.durability.engine_fatigue import fatigue_settings
     from cranktrain.durability.verdict import critical_speed_index, sweep_verdict
-    from cranktrain.study.durability_sweep import speed_durability
+    from cranktrain.study.durability_sweep import RESULT_LAYOUT, speed_durability
     from cranktrain.study.parallel import dask_client
     from cranktrain.study.sweep import run_sweep, speed_file, trusted
 
@@ -534,6 +534,7 @@ def stage_durability(ctx: RunContext) -> None:
             harmonics=fid.harmonics,
             n_angles=n_angles,
             fatigue=fatigue.key(),
+            layout=RESULT_LAYOUT,
         )
     )
     t0 = time.perf_counter()
