@@ -314,6 +314,20 @@ def section_durability(ctx) -> Section | None:
         ),
         Figure(figure_png(fig2), "Stress history at the critical node at the critical speed."),
     ]
+    if e.crankshaft is not None and "fillet" in ds.coords:
+        from cranktrain.report.fillet_contour import fillet_contour, fillet_contour_png
+
+        required = e.criteria.min_safety_factor
+        figs.insert(
+            2,
+            InteractiveFigure(
+                figure_png(fillet_contour_png(ds, e.crankshaft, k, required)),
+                "Safety factor on the fillets, developed (angle around each fillet against "
+                f"its axial position): interactive at every sweep speed (slider), printed at "
+                f"the critical speed ({rpm[k]:.0f} rpm).",
+                fillet_contour(ds, e.crankshaft, required),
+            ),
+        )
     from cranktrain.report.fatigue_plots import engine_sn_plot
 
     sn = engine_sn_plot(e)
