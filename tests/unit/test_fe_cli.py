@@ -68,6 +68,7 @@ def test_mesh_command_writes_named_groups(mesh_file, capsys):
 def test_modes_command_with_user_mesh(tmp_path, engine_file, mesh_file, capsys):
     out = tmp_path / "modes.nc"
     vtu = tmp_path / "modes.vtu"
+    msh = tmp_path / "modes.msh"
     status = main(
         [
             "modes",
@@ -80,6 +81,8 @@ def test_modes_command_with_user_mesh(tmp_path, engine_file, mesh_file, capsys):
             str(out),
             "--vtu",
             str(vtu),
+            "--msh",
+            str(msh),
             "--plot",
             str(tmp_path / "png"),
             "-q",
@@ -97,6 +100,53 @@ def test_modes_command_with_user_mesh(tmp_path, engine_file, mesh_file, capsys):
     m = meshio.read(vtu)
     assert sum(k.startswith("mode_") for k in m.point_data) == 7
     assert "rigid-body" in capsys.readouterr().out
+    _check_modes_msh(msh, mesh_file, ds)
+
+
+def _check_modes_msh(msh, mesh_file, ds) -> None:
+    """The --msh file re-read by meshio and by gmsh: the mesh's nodes, tet10 cells and node
+    sets, and every mode's mass-normalised shape of modes.nc under a name with its number,
+    frequency [Hz] and type (the round trip is exact: double precision)."""
+    import gmsh
+    import meshio
+
+    from cranktrain.geometry.mesh import read_mesh
+
+    mesh = read_mesh(mesh_file)
+    m = meshio.read(msh)
+    np.testing.assert_array_equal(m.points, mesh.nodes)
+    (tets,) = [b.data for b in m.cells if b.type == "tetra10"]
+    np.testing.assert_array_equal(tets, mesh.cells)
+    back = read_mesh(msh)  # the node sets come back as the mesh's named groups
+    assert back.node_sets.keys() == mesh.node_sets.keys()
+    for name, members in mesh.node_sets.items():
+        np.testing.assert_array_equal(back.node_sets[name], members)
+    names = [k for k in m.point_data if k.startswith("mode_")]
+    assert len(names) == ds.sizes["mode"]
+    shapes = ds["shape"].values  # (mode, node, component)
+    for i, name in enumerate(names):
+        f = float(ds["frequency"][i])
+        assert name == f"mode_{i + 1:02d}_{f:.0f}Hz_{ds['mode_type'].values[i]}"
+        np.testing.assert_array_equal(m.point_data[name], shapes[i])
+    # gmsh opens the mesh and one view per mode with the same values (gmsh numbers nodes from 1)
+    gmsh.initialize(["-noenv"], readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(msh))
+        tags, xyz, _ = gmsh.model.mesh.getNodes()
+        order = np.argsort(tags)
+        np.testing.assert_array_equal(xyz.reshape(-1, 3)[order], mesh.nodes)
+        _, cell_nodes = gmsh.model.mesh.getElementsByType(11)  # 10-node tetrahedra
+        assert cell_nodes.size == mesh.cells.size
+        views = {gmsh.view.option.getString(v, "Name"): v for v in gmsh.view.getTags()}
+        assert sorted(views) == sorted(names)
+        for i, name in enumerate(names):
+            kind, nodes, data, _, comps = gmsh.view.getModelData(views[name], 0)
+            assert kind == "NodeData" and comps == 3
+            values = np.asarray(data).reshape(-1, 3)[np.argsort(nodes)]
+            np.testing.assert_array_equal(values, shapes[i])
+    finally:
+        gmsh.finalize()
 
 
 def test_bad_inputs_give_one_line_errors(tmp_path, engine_file, capsys):
@@ -108,6 +158,10 @@ def test_bad_inputs_give_one_line_errors(tmp_path, engine_file, capsys):
     assert "no [crankshaft] section" in capsys.readouterr().err
     assert main(["modes", str(engine_file), "--mesh", str(tmp_path / "none.msh"), "-q"]) == 2
     assert "does not exist" in capsys.readouterr().err
+    # a mode-shape export that is not .msh: refused before the mesh is built
+    assert main(["modes", str(engine_file), "--msh", str(tmp_path / "m.vtu"), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--msh" in err and ".msh" in err and "Traceback" not in err
     assert main(["convergence", str(engine_file), "--sizes", "8 mm", "12 mm", "-q"]) == 2
     assert "decrease" in capsys.readouterr().err
 

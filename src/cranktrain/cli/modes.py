@@ -38,6 +38,13 @@ def register(sub):
         "--vtu", metavar="FILE", help="also write the mode shapes to FILE (.vtu) for ParaView"
     )
     p.add_argument(
+        "--msh",
+        metavar="FILE",
+        help="also write the mesh with the mass-normalised mode shapes to FILE (.msh, gmsh "
+        "2.2: tet10 cells, node sets as physical groups, one node-data field per mode named "
+        "with its number, frequency and type) for gmsh and FE pre-processors",
+    )
+    p.add_argument(
         "--plot", metavar="DIR", help="render the first elastic mode shapes as PNGs into DIR"
     )
     p.add_argument(
@@ -84,6 +91,8 @@ def run(args) -> int:
     output_file(args.output)
     if args.vtu:
         output_file(args.vtu, "--vtu", suffixes=(".vtu",))
+    if args.msh:
+        output_file(args.msh, "--msh", suffixes=(".msh",))
     if args.plot:
         output_folder(args.plot, "--plot")
     engine = load_engine(args.engine)
@@ -123,6 +132,10 @@ def run(args) -> int:
         from cranktrain.report.vtu import write_modes_vtu
 
         write_modes_vtu(mesh, modes, args.vtu)
+    if args.msh:
+        from cranktrain.report.vtu import write_modes_msh
+
+        write_modes_msh(mesh, modes, args.msh)
     if args.plot:
         from cranktrain.report.mode_plots import plot_mode_shapes
 

@@ -352,7 +352,9 @@ def read_mesh(path: str | os.PathLike, *, scale: float = 1.0) -> Mesh:
 def write_mesh(
     mesh: Mesh, path: str | os.PathLike, point_data: Mapping[str, np.ndarray] | None = None
 ) -> Path:
-    """Write `mesh` to ``.msh`` (gmsh 2.2 binary), ``.vtu``, ``.inp`` or ``.bdf``, atomically.
+    """Write `mesh` to ``.msh`` (gmsh 2.2 binary), ``.vtu``, ``.inp`` or ``.bdf``, atomically,
+    with `point_data` (one array per field, ``(nodes,)`` or ``(nodes, components)``; in a
+    ``.msh`` file a ``$NodeData`` block each, named by its key, which gmsh opens as a view).
 
     Binary ``.msh``: a 192k-node tet10 mesh took 0.16 s to write and 1.0 s to read, against
     5.8 s and 5.3 s as text."""
@@ -366,6 +368,7 @@ def write_mesh(
     kwargs = {}
     if fmt == "gmsh":
         m = _gmsh_physical(mesh)
+        m.point_data = dict(point_data or {})
         kwargs = {"file_format": "gmsh22", "binary": True}
     elif fmt == "nastran":
         m.point_sets = {}

@@ -1,4 +1,5 @@
-"""Mode shapes and the rated-speed stress field to VTU files for ParaView (via meshio).
+"""Mode shapes and the rated-speed stress field to VTU files for ParaView (via meshio), and the
+mesh with its mode shapes as a gmsh ``.msh`` file for FE pre-processors (:func:`write_modes_msh`).
 
 Mode shapes (:func:`write_modes_vtu`) are on the whole tet10 mesh; the stress field
 (:func:`write_stress_vtu`) is on the surface where stresses are recovered, as quadratic
@@ -16,6 +17,8 @@ import os
 from pathlib import Path
 
 import numpy as np
+
+from cranktrain.errors import MeshError
 
 
 def mode_field_name(number: int, frequency: float, mode_type: str) -> str:
@@ -64,6 +67,26 @@ def write_modes_vtu(
         data[name] = (u * (scale_length / peak if peak > 0 else 0.0)).astype(np.float32)
         if raw:
             data[name + "_raw"] = u.astype(np.float32)
+    return write_mesh(mesh, path, point_data=data)
+
+
+def write_modes_msh(mesh, modes, path: str | os.PathLike) -> Path:
+    """Write `mesh` with the shapes of `modes` to `path` (gmsh ``.msh``, format 2.2 binary),
+    a file gmsh and the FE pre-processors that read gmsh meshes open: the tet10 cells, the
+    node sets as physical groups of points, and one ``$NodeData`` vector field per mode named
+    as in ``modes.vtu`` (``mode_07_606Hz_bending``: number, frequency [Hz], type) holding the
+    mass-normalised shape (``φᵀ M φ = 1``, [m/√kg]) unscaled, in double precision, so that
+    the file carries the modes themselves (``modes.nc`` has the exact frequencies)."""
+    from cranktrain.geometry.mesh import write_mesh
+
+    if Path(path).suffix.lower() != ".msh":
+        raise MeshError(f"mode-shape mesh output {path}: the extension must be .msh")
+    data = {
+        mode_field_name(i + 1, modes.frequencies[i], modes.mode_type[i]): modes.shapes[:, i]
+        .reshape(mesh.n_nodes, 3)
+        .astype(np.float64)
+        for i in range(modes.n_modes)
+    }
     return write_mesh(mesh, path, point_data=data)
 
 
