@@ -26,8 +26,35 @@ ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"
 
 @pytest.fixture(scope="module")
 def three_cylinder_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("run") / "three-cylinder"
-    assert main(["run", "three-cylinder", "-o", str(out), "-q"]) == 0
+    """``cranktrain run three-cylinder`` in a process of its own, its stderr written to a log
+    file (no terminal) as a user's ``2> run.log`` does; the log's lines with the moment each
+    was first seen in the file (read every 0.2 s while the run goes on) in ``OUT/../log.json``."""
+    import os
+    import subprocess
+    import sys
+    import time
+
+    folder = tmp_path_factory.mktemp("run")
+    out, log = folder / "three-cylinder", folder / "run.log"
+    code = "import sys; from cranktrain.cli.main import main; sys.exit(main())"
+    seen: dict[str, float] = {}
+    with open(log, "wb") as err:
+        proc = subprocess.Popen(
+            [sys.executable, "-c", code, "run", "three-cylinder", "-o", str(out)],
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+            env={**os.environ, "COLUMNS": "100"},
+        )
+        while True:
+            done = proc.poll() is not None
+            now = time.monotonic()
+            for line in log.read_text(errors="replace").splitlines():
+                seen.setdefault(line, now)
+            if done:
+                break
+            time.sleep(0.2)
+    assert proc.returncode == 0, log.read_text()
+    (folder / "log.json").write_text(json.dumps({"exit": time.monotonic(), "seen": seen}))
     return out
 
 
@@ -176,6 +203,43 @@ def _check_reduced_body(out: Path, dur: xr.Dataset, cycle_angle: float) -> None:
     # engine; the harmonics that carry the load are far lower still)
     highest = float(np.max(dur["harmonics"].values * dur["speed"].values / cycle_angle))
     assert rb.bearing_loads.rayleigh_frequency.min() > 3 * highest
+
+
+def test_run_log_shows_stage_lines_as_they_happen_and_no_traceback(three_cylinder_run):
+    """The log of the run (stderr to a file): each computed stage's start line, then its end
+    line in the run's records' format (provenance.json), the durability sweep's Dask count
+    between, and no traceback or Dask shutdown noise; the lines reached the file while the
+    run went on (the first stage's line long before the end), not all at the end."""
+    from cranktrain import progress
+
+    out = three_cylinder_run
+    log = (out.parent / "run.log").read_text()
+    for noise in ("Traceback", "CommClosedError", "still alive", "Port 8787"):
+        assert noise not in log, log
+    lines = log.splitlines()
+    stages = json.loads((out / "provenance.json").read_text())["stages"]
+    assert not any(s["cached"] for s in stages)  # a fresh run: every stage computed
+    ends = []
+    for s in stages:
+        start = lines.index(progress.stage_line(s["name"], None))
+        done = re.compile(rf"{re.escape(s['name'])} +(\d+\.\d\d) s  (\S.*)")
+        (end,) = [i for i, ln in enumerate(lines) if done.fullmatch(ln)]
+        seconds, path = done.fullmatch(lines[end]).groups()
+        assert start < end, s["name"]
+        # the record's time (provenance.json keeps 3 decimals) and file
+        assert abs(float(seconds) - s["seconds"]) <= 0.006 and path.endswith(s["file"])
+        ends.append(end)
+    assert ends == sorted(ends)  # in the order of the stages
+    sweep = [i for i, ln in enumerate(lines) if ln.startswith("durability sweep: ")]
+    n = xr.load_dataset(out / "durability.nc").sizes["speed"]
+    assert lines[sweep[0]].startswith(f"durability sweep: 0/{n} speeds")
+    assert lines[sweep[-1]].startswith(f"durability sweep: {n}/{n} speeds")
+    assert lines.index(progress.stage_line("durability", None)) < sweep[0]
+    # as they happen: the first stage's end line was in the file while the later stages ran
+    timing = json.loads((out.parent / "log.json").read_text())
+    first = timing["seen"][lines[ends[0]]]
+    later = sum(s["seconds"] for s in stages[1:])
+    assert timing["exit"] - first > 0.5 * later, (timing["exit"] - first, later)
 
 
 def test_three_cylinder_files_follow_the_conventions(three_cylinder_run):
