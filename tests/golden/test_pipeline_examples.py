@@ -295,10 +295,10 @@ def test_three_cylinder_report_in_browser(three_cylinder_run):
     for caption in ("Cylinder pressure over crank angle.", "p-V diagram"):
         assert caption in res.dom
     # interactive: the crankpin and main-bearing polar diagrams, the Campbell diagram, the
-    # order amplitudes and spectra over speed, the safety factor over speed and on the fillets
-    # (a speed slider); plotly.js inline
-    assert (res.interactive_ok, res.interactive_total) == (7, 7)
-    assert res.plotly_plots == 7 and res.external_references == []
+    # order amplitudes and spectra over speed, the flexible dynamics over crank angle, the
+    # safety factor over speed and on the fillets (a speed slider); plotly.js inline
+    assert (res.interactive_ok, res.interactive_total) == (8, 8)
+    assert res.plotly_plots == 8 and res.external_references == []
     assert "Safety factor on the fillets, developed" in res.dom
     html = (three_cylinder_run / "report.html").read_text()
     assert '<script src="http' not in html and html.count("plotly.js v") == 1

@@ -168,6 +168,48 @@ def test_safety_factor_over_speed_is_durability_min_safety_factor(durability):
     np.testing.assert_array_equal(only.y, durability["min_safety_factor"].values)
 
 
+def test_flexible_dynamics_is_dynamics_nc_over_one_closed_cycle():
+    """A dynamics.nc-like steady state on the 2-deg grid 0..718: each panel's curve is its
+    variable in display units (arcmin, kN, MPa), closed at 720 deg (the first sample again),
+    on the 0-720 axis in 180-deg steps with cylinder 1's TDC marks at 0, 360 and 720."""
+    a = np.arange(0.0, 720.0, 2.0)
+    t = np.radians(a)
+    bearings = [1, 2, 3, 4]
+    force = np.stack([(5e3 + 1e3 * b) * (1.5 + np.cos(t / 2 + b)) for b in bearings], axis=1)
+    ds = xr.Dataset(
+        {
+            "free_end_twist": ("crank_angle", 1e-3 * np.sin(1.5 * t)),
+            "main_bearing_force": (("crank_angle", "bearing"), force),
+            "hot_spot_von_mises": ("crank_angle", 80e6 + 40e6 * np.sin(t / 2)),
+        },
+        coords={"crank_angle": a, "bearing": bearings},
+    )
+    fig = interactive.flexible_dynamics(ds, 720.0, title="t")
+    twist, *forces, vm = fig.data
+    closed_a = np.append(a, 720.0)
+    for trace in fig.data:
+        np.testing.assert_array_equal(trace.x, closed_a)
+    np.testing.assert_allclose(twist.y, np.append(np.degrees(1e-3 * np.sin(1.5 * t)), 0.0) * 60)
+    assert [tr.name for tr in forces] == [f"bearing {b}" for b in bearings]
+    for k, trace in enumerate(forces):
+        np.testing.assert_allclose(trace.y, np.append(force[:, k], force[0, k]) / 1e3)
+    np.testing.assert_allclose(vm.y[[0, -1]], 80.0)  # closed: 80 MPa at 0 and 720 deg
+    np.testing.assert_allclose(vm.y[:-1], ds["hot_spot_von_mises"].values / 1e6)
+    assert [twist.yaxis, forces[0].yaxis, vm.yaxis] == ["y", "y2", "y3"]  # three panels
+    assert list(fig.layout.xaxis3.range) == [0.0, 720.0] and fig.layout.xaxis3.dtick == 180.0
+    assert sorted(sh.x0 for sh in fig.layout.shapes) == [
+        0.0,
+        0.0,
+        0.0,
+        360.0,
+        360.0,
+        360.0,
+        720.0,
+        720.0,
+        720.0,
+    ]
+
+
 def _array(value) -> np.ndarray:
     """A plotly JSON array: a list, or a typed array ``{"dtype": "f8", "bdata": base64}``."""
     if isinstance(value, dict):

@@ -149,13 +149,15 @@ def section_dynamics(ctx) -> Section | None:
     ds = ctx.results.get("dynamics")
     if ds is None:
         return None
-    fig = dynamics_figure(
-        ds,
-        math.degrees(ctx.engine.cycle_angle),
-        tdc=engine_tdc(ctx.engine),
-        title=f"Flexible crank train at {ctx.engine.operating.rated_speed * _RPM:.0f} rpm "
+    from cranktrain.report.interactive import flexible_dynamics
+
+    drawn = {
+        "cycle_deg": math.degrees(ctx.engine.cycle_angle),
+        "tdc": engine_tdc(ctx.engine),
+        "title": f"Flexible crank train at {ctx.engine.operating.rated_speed * _RPM:.0f} rpm "
         "(periodic steady state)",
-    )
+    }
+    fig = dynamics_figure(ds, **drawn)
     para = [
         f"Reduced flexible crankshaft with rigid rods and pistons, rigid main bearings; periodic steady state "
         f"with {int(ds.attrs.get('harmonics', 0))} harmonics. Hot spot: mesh node {ds.attrs.get('hot_spot_node')}."
@@ -172,9 +174,10 @@ def section_dynamics(ctx) -> Section | None:
         para,
         [],
         [
-            Figure(
+            InteractiveFigure(
                 figure_png(fig),
                 "Free-end twist, main-bearing forces and hot-spot stress over crank angle.",
+                flexible_dynamics(ds, **drawn),
             )
         ],
     )

@@ -11,19 +11,22 @@ PNG for print and for a browser without JavaScript.
   :func:`~cranktrain.report.rigid_plots.bearing_polar_plot`);
 - :func:`campbell`, :func:`order_amplitudes` and :func:`order_spectrum`: the torsional analysis
   (:mod:`cranktrain.report.torsion_plots`);
-- :func:`safety_factor_over_speed`: the durability sweep (durability.nc's ``min_safety_factor``).
+- :func:`safety_factor_over_speed`: the durability sweep (durability.nc's ``min_safety_factor``);
+- :func:`flexible_dynamics`: the flexible crank train over crank angle (dynamics.nc,
+  :func:`~cranktrain.report.flex_sections.dynamics_figure`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from cranktrain.report.crank_angle import closed
+from cranktrain.report.crank_angle import closed, one_cycle
 
 __all__ = [
     "bearing_polar",
     "campbell",
     "crankpin_polar",
+    "flexible_dynamics",
     "order_amplitudes",
     "order_spectrum",
     "safety_factor_over_speed",
@@ -348,3 +351,68 @@ def safety_factor_over_speed(ds, required: float | None = None):
     return _layout(
         fig, "Fatigue safety factor over speed", "speed [rpm]", "minimum safety factor [-]"
     )
+
+
+def flexible_dynamics(ds, cycle_deg: float, *, tdc=None, title: str = ""):
+    """Free-end twist [arcmin], main-bearing forces [kN] (one trace per bearing) and hot-spot
+    von Mises stress [MPa] over one engine cycle of `ds` (dynamics.nc), three panels sharing
+    the crank-angle axis (0-720 deg in 180-deg steps, 0-360 in 90 for a two-stroke) with the
+    TDC marks `tdc` [deg] (default cylinder 1's, every 360 deg), as the PNG."""
+    from plotly.subplots import make_subplots
+
+    go = _go()
+    a = ds["crank_angle"].values
+    fig = make_subplots(rows=3, cols=1, shared_xaxes=True, vertical_spacing=0.05)
+    th, twist, whole = one_cycle(a, ds["free_end_twist"].values, cycle_deg=cycle_deg)
+    hover = "crank angle %{x:.1f}°<br>%{y:.4g} "
+    fig.add_trace(
+        go.Scatter(
+            x=th,
+            y=np.degrees(twist) * 60,
+            name="free-end twist",
+            line={"color": COLOURS[0]},
+            hovertemplate=hover + "arcmin<extra>free-end twist</extra>",
+        ),
+        row=1,
+        col=1,
+    )
+    for n, b in enumerate(ds["bearing"].values):
+        th, f, _ = one_cycle(a, ds["main_bearing_force"].sel(bearing=b).values, cycle_deg=cycle_deg)
+        fig.add_trace(
+            go.Scatter(
+                x=th,
+                y=f / 1e3,
+                name=f"bearing {b}",
+                line={"color": COLOURS[n % len(COLOURS)]},
+                hovertemplate=hover + f"kN<extra>bearing {b}</extra>",
+            ),
+            row=2,
+            col=1,
+        )
+    th, vm, _ = one_cycle(a, ds["hot_spot_von_mises"].values, cycle_deg=cycle_deg)
+    fig.add_trace(
+        go.Scatter(
+            x=th,
+            y=vm / 1e6,
+            name="hot-spot von Mises",
+            line={"color": COLOURS[3]},
+            hovertemplate=hover + "MPa<extra>hot-spot von Mises</extra>",
+        ),
+        row=3,
+        col=1,
+    )
+    step = 180.0 if cycle_deg > 360.0 else 90.0
+    lo, hi = (0.0, cycle_deg) if whole else (float(th[0]), float(th[-1]))
+    marks = np.arange(np.ceil(lo / 360.0 - 1e-9) * 360.0, hi + 1e-9, 360.0) if tdc is None else tdc
+    for x in marks:
+        fig.add_vline(x=float(x), line={"color": "#595959", "width": 1, "dash": "dot"})
+    _layout(fig, title, "", "", width=680, height=720, hovermode="x unified")
+    fig.update_xaxes(range=[lo, hi], dtick=step, tick0=0.0)
+    fig.update_xaxes(title_text="crank angle [deg] (0 = cylinder 1 firing TDC)", row=3, col=1)
+    for row, label in (
+        (1, "free-end twist [arcmin]"),
+        (2, "main-bearing force [kN]"),
+        (3, "hot-spot von Mises [MPa]"),
+    ):
+        fig.update_yaxes(title_text=label, row=row, col=1)
+    return fig
