@@ -71,6 +71,7 @@ def test_three_cylinder_results(three_cylinder_run):
         "m53.nc",
         "modes.nc",
         "modes.vtu",
+        "modes.msh",
         "crankshaft.rbody.h5",
         "dynamics.nc",
         "durability.nc",
@@ -89,6 +90,7 @@ def test_three_cylinder_results(three_cylinder_run):
     modes = xr.load_dataset(out / "modes.nc")
     elastic = modes["frequency"].values[modes["mode_type"].values != "rigid-body"]
     assert 500 < elastic[0] < 2000  # plausible first free-free mode of a small gasoline crankshaft
+    _check_modes_msh(out, modes)
     dur = xr.load_dataset(out / "durability.nc")
     # every durability speed has a finite minimum safety factor above zero; rated speed is included
     assert (
@@ -134,6 +136,26 @@ def test_three_cylinder_results(three_cylinder_run):
     assert float(m53["min_Q"].min()) > float(m53["Q_limit"])
     _check_reduced_body(out, dur, 4 * math.pi)
     _check_durability_vtus(out, dur)
+
+
+def _check_modes_msh(out: Path, modes: xr.Dataset) -> None:
+    """modes.msh, re-read by meshio: the run's mesh (nodes, tet10 cells) and every mode's
+    shape of modes.nc, bit-identical (the gmsh round trip: tests/unit/test_fe_cli.py)."""
+    import meshio
+
+    from cranktrain.geometry.mesh import read_mesh
+
+    (mesh_file,) = (out / "cache").glob("mesh-*.msh")
+    mesh = read_mesh(mesh_file)
+    m = meshio.read(out / "modes.msh")
+    np.testing.assert_array_equal(m.points, mesh.nodes)
+    (tets,) = [b.data for b in m.cells if b.type == "tetra10"]
+    np.testing.assert_array_equal(tets, mesh.cells)
+    names = [k for k in m.point_data if k.startswith("mode_")]
+    assert len(names) == modes.sizes["mode"]
+    for i, name in enumerate(names):
+        assert name.startswith(f"mode_{i + 1:02d}_{float(modes['frequency'][i]):.0f}Hz_")
+        np.testing.assert_array_equal(m.point_data[name], modes["shape"].values[i])
 
 
 def _check_durability_vtus(out: Path, dur: xr.Dataset) -> None:

@@ -97,7 +97,8 @@ def _timed(ctx, name, write, *args):
 
 def write_vtu_files(ctx, out) -> None:
     """The ParaView files of a run in folder `out`, each listed in ``ctx.records``: mode shapes
-    (``modes.vtu``), the rated-speed stress field (``stress.vtu``), the fillet safety factors
+    (``modes.vtu``, and with the mesh as ``modes.msh`` for gmsh and FE pre-processors), the
+    rated-speed stress field (``stress.vtu``), the fillet safety factors
     at the critical speed (``safety_factor.vtu``) and at every sweep speed (``safety_factor.pvd``
     with ``safety_factor/*.vtu``), as far as the stages produced them."""
     if "modes" in ctx.objects:
@@ -110,6 +111,16 @@ def write_vtu_files(ctx, out) -> None:
             ctx.objects["mesh"],
             ctx.objects["modes"],
             out / "modes.vtu",
+        )
+        from cranktrain.report.vtu import write_modes_msh
+
+        _timed(
+            ctx,
+            "mode shapes MSH",
+            write_modes_msh,
+            ctx.objects["mesh"],
+            ctx.objects["modes"],
+            out / "modes.msh",
         )
     dyn = ctx.results.get("dynamics")
     if dyn is not None and "stress_field" in dyn and "mesh" in ctx.objects:
