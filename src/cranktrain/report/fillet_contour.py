@@ -224,7 +224,9 @@ def fillet_contour(ds, crankshaft, required: float | None = None):
     )
     fig.update_xaxes(range=[0, 360], tickvals=list(range(0, 361, 45)))
     rings = fillet_rings(ds, crankshaft, axial)
-    fig.update_yaxes(tickvals=[z for _, z in rings], ticktext=[f"{n}  {z:.0f}" for n, z in rings])
+    fig.update_yaxes(
+        tickvals=[z for _, z in rings], ticktext=[f"{n}  {round(z)}" for n, z in rings]
+    )
     return fig
 
 
@@ -268,7 +270,7 @@ def fillet_contour_png(ds, crankshaft, k: int, required: float | None = None):
     crit = np.nonzero(ds["fillet_node"].values == int(ds["critical_node"].values[k]))[0]
     ax.scatter(angle[crit], axial[crit], marker="*", s=120, color="k", label="critical node")
     rings = fillet_rings(ds, crankshaft, axial)
-    ax.set_yticks([z for _, z in rings], [f"{n}  {z:.0f}" for n, z in rings], fontsize=7)
+    ax.set_yticks([z for _, z in rings], [f"{n}  {round(z)}" for n, z in rings], fontsize=7)
     ax.set_xlim(0, 360)
     ax.set_xticks(range(0, 361, 45))
     ax.set_xlabel("angle around the fillet [deg] (pins: 0 outer side, 180 towards the axis)")

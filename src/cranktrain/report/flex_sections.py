@@ -317,7 +317,7 @@ def section_durability(ctx) -> Section | None:
         ),
         Figure(figure_png(fig2), "Stress history at the critical node at the critical speed."),
     ]
-    if e.crankshaft is not None and "fillet" in ds.coords:
+    if e.crankshaft is not None and all(c in ds.coords for c in ("fillet", "x", "y", "z")):
         from cranktrain.report.fillet_contour import fillet_contour, fillet_contour_png
 
         required = e.criteria.min_safety_factor
