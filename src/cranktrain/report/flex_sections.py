@@ -149,13 +149,15 @@ def section_dynamics(ctx) -> Section | None:
     ds = ctx.results.get("dynamics")
     if ds is None:
         return None
-    fig = dynamics_figure(
-        ds,
-        math.degrees(ctx.engine.cycle_angle),
-        tdc=engine_tdc(ctx.engine),
-        title=f"Flexible crank train at {ctx.engine.operating.rated_speed * _RPM:.0f} rpm "
+    from cranktrain.report.interactive import flexible_dynamics
+
+    drawn = {
+        "cycle_deg": math.degrees(ctx.engine.cycle_angle),
+        "tdc": engine_tdc(ctx.engine),
+        "title": f"Flexible crank train at {ctx.engine.operating.rated_speed * _RPM:.0f} rpm "
         "(periodic steady state)",
-    )
+    }
+    fig = dynamics_figure(ds, **drawn)
     para = [
         f"Reduced flexible crankshaft with rigid rods and pistons, rigid main bearings; periodic steady state "
         f"with {int(ds.attrs.get('harmonics', 0))} harmonics. Hot spot: mesh node {ds.attrs.get('hot_spot_node')}."
@@ -172,9 +174,10 @@ def section_dynamics(ctx) -> Section | None:
         para,
         [],
         [
-            Figure(
+            InteractiveFigure(
                 figure_png(fig),
                 "Free-end twist, main-bearing forces and hot-spot stress over crank angle.",
+                flexible_dynamics(ds, **drawn),
             )
         ],
     )
@@ -314,6 +317,20 @@ def section_durability(ctx) -> Section | None:
         ),
         Figure(figure_png(fig2), "Stress history at the critical node at the critical speed."),
     ]
+    if e.crankshaft is not None and all(c in ds.coords for c in ("fillet", "x", "y", "z")):
+        from cranktrain.report.fillet_contour import fillet_contour, fillet_contour_png
+
+        required = e.criteria.min_safety_factor
+        figs.insert(
+            2,
+            InteractiveFigure(
+                figure_png(fillet_contour_png(ds, e.crankshaft, k, required)),
+                "Safety factor on the fillets, developed (angle around each fillet against "
+                f"its axial position): interactive at every sweep speed (slider), printed at "
+                f"the critical speed ({rpm[k]:.0f} rpm).",
+                fillet_contour(ds, e.crankshaft, required),
+            ),
+        )
     from cranktrain.report.fatigue_plots import engine_sn_plot
 
     sn = engine_sn_plot(e)
