@@ -134,6 +134,21 @@ def test_rigid_crank_angle_plots_share_the_cycle_axis(rigid):
     np.testing.assert_array_equal(y[:-1], rigid["torque"].values)
 
 
+def test_a_tilted_cylinder_1_marks_its_own_top_dead_centres():
+    """The v8's cylinder 1 sits 45 deg left of vertical: it fires at crank angle -45 deg, so
+    its TDC marks are at 315 and 675 deg, in the rigid plots as in the flexible ones."""
+    from cranktrain.core.rigid import rigid_analysis
+    from cranktrain.report.flex_sections import engine_tdc
+    from cranktrain.spec import load_engine
+
+    v8 = load_engine("v8")
+    assert engine_tdc(v8) == pytest.approx((315.0, 675.0))
+    assert engine_tdc(load_engine("three-cylinder")) is None  # the default marks, 0 and 360
+    ds = rigid_analysis(v8, 5600 * np.pi / 30, resolution=4.0)
+    for ax in rigid_plots.torque_plot(ds).axes:
+        assert _tdc_marks(ax) == pytest.approx([315.0, 675.0])
+
+
 def _flexible_dataset(n: int = 180, cycle: float = 720.0, shift: int = 37) -> xr.Dataset:
     """A small stand-in for the flexible-dynamics Dataset: one cycle, the angles in the order a
     steady state wrapped into the cycle leaves them (not starting at 0)."""

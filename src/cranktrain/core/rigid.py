@@ -510,6 +510,7 @@ def rigid_analysis(
             "resolution_deg": float(theta_deg[1] - theta_deg[0]),
             "rotating_inertia": float(j_rot),
             "moment_reference_position": float(z_ref),
+            "cylinder_1_firing_tdc_deg": float(np.degrees(engine.cylinders[0].firing_angle)),
             "conventions": (
                 "SI units; block frame: crankshaft turns at +omega about z, y up along an upright cylinder, "
                 "x = y cross z; crank_angle 0 = throw 1 along +y (cylinder 1 firing TDC if upright); forces on the crankpin are those of the rod, "

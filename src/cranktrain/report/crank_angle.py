@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["closed", "crank_angle_axis", "cycle_degrees", "one_cycle"]
+__all__ = ["closed", "crank_angle_axis", "cycle_degrees", "cylinder_1_tdc", "one_cycle"]
 
 #: ``gid`` of the TDC marks (vertical lines) and of their labels (texts), for tests.
 TDC_GID = "tdc"
@@ -28,6 +28,16 @@ def cycle_degrees(angles=None, cycle: str | None = None) -> float:
         return 720.0 if str(cycle).startswith("four") else 360.0
     a = np.asarray(angles, dtype=float)
     return 720.0 if a.size and float(np.nanmax(a)) > 360.0 + 1e-9 else 360.0
+
+
+def cylinder_1_tdc(firing_deg: float, cycle_deg: float):
+    """TDC marks [deg] of cylinder 1, which fires at crank angle `firing_deg` [deg]: None (the
+    default marks at 0 and 360) for an upright cylinder 1, else its TDCs every 360 deg within
+    the cycle (a V or boxer engine's tilted cylinder 1, e.g. 315 and 675 deg for the v8)."""
+    f = float(firing_deg) % 360.0
+    if min(f, 360.0 - f) < 1e-9:
+        return None
+    return tuple(np.arange(f, float(cycle_deg) - 1e-9, 360.0))
 
 
 def crank_angle_axis(ax, cycle_deg: float, *, span=None, tdc=None, label_tdc: bool = True) -> None:

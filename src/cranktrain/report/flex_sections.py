@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from cranktrain.report.crank_angle import crank_angle_axis, one_cycle
+from cranktrain.report.crank_angle import crank_angle_axis, cylinder_1_tdc, one_cycle
 from cranktrain.report.html import Figure, InteractiveFigure, Section, Table, figure_png
 
 _RPM = 30.0 / np.pi
@@ -92,10 +92,13 @@ def reduction_check_table(fe, reduced) -> Table:
 
 def engine_tdc(engine):
     """The TDC marks of the crank-angle axes of `engine`'s report [deg]: cylinder 1's, every
-    360 deg from 0 (the default, None) for an inline engine; for an opposed-piston engine the
+    360 deg from its firing TDC (None, the default marks from 0, for an upright cylinder 1;
+    :func:`~cranktrain.report.crank_angle.cylinder_1_tdc`); for an opposed-piston engine the
     inner piston's of cylinder 1, at crank angle ψ + γ of that piston."""
     if engine.layout != "opposed-piston":
-        return None
+        return cylinder_1_tdc(
+            math.degrees(engine.cylinders[0].firing_angle), math.degrees(engine.cycle_angle)
+        )
     p = engine.cylinders[0].pistons[0]
     return (math.degrees(p.throw_angle + p.axis_angle) % 360.0,)
 

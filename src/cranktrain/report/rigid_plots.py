@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cranktrain.report.crank_angle import closed, crank_angle_axis, cycle_degrees
+from cranktrain.report.crank_angle import closed, crank_angle_axis, cycle_degrees, cylinder_1_tdc
 from cranktrain.report.plain_text import plain_text
 
 __all__ = [
@@ -53,7 +53,8 @@ def _cycle(ds) -> float:
 
 
 def _angle_ticks(ax, ds, label_tdc: bool = True):
-    crank_angle_axis(ax, _cycle(ds), label_tdc=label_tdc)
+    tdc = cylinder_1_tdc(ds.attrs.get("cylinder_1_firing_tdc_deg", 0.0), _cycle(ds))
+    crank_angle_axis(ax, _cycle(ds), tdc=tdc, label_tdc=label_tdc)
 
 
 def _over_cycle(ds, values):
