@@ -137,6 +137,55 @@ def normal_stress(stress: np.ndarray, normals: np.ndarray) -> np.ndarray:
     return as_stress_array(stress) @ normal_stress_weights(normals)
 
 
+def plane_extremes(stress: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Largest and smallest stress over the cycle on every plane: ``(nodes, theta, 6)`` Voigt
+    stresses and the ``(6, P)`` weights of :func:`normal_stress_weights` or
+    :func:`shear_stress_weights` -> ``(hi, lo)``, each ``(nodes, P)`` [Pa].
+
+    The same values as the maximum and minimum over ``theta`` of ``stress @ weights``, without
+    forming that ``(nodes, theta, P)`` product: one compiled pass over the stresses (the
+    product and its two reductions went through memory three times and were most of a
+    critical-plane assessment, ``benchmarks/fatigue.py``)."""
+    s = np.asarray(stress, dtype=float)
+    w = np.ascontiguousarray(weights, dtype=float)
+    return _plane_extremes(s, w)
+
+
+@jit
+def _plane_extremes(s, w):  # pragma: no cover - compiled by numba
+    n, m, _ = s.shape
+    planes = w.shape[1]
+    hi = np.empty((n, planes))
+    lo = np.empty((n, planes))
+    for i in range(n):
+        for p in range(planes):
+            hi[i, p] = -np.inf
+            lo[i, p] = np.inf
+        for t in range(m):
+            a0, a1, a2, a3, a4, a5 = (
+                s[i, t, 0],
+                s[i, t, 1],
+                s[i, t, 2],
+                s[i, t, 3],
+                s[i, t, 4],
+                s[i, t, 5],
+            )
+            for p in range(planes):
+                v = (
+                    a0 * w[0, p]
+                    + a1 * w[1, p]
+                    + a2 * w[2, p]
+                    + a3 * w[3, p]
+                    + a4 * w[4, p]
+                    + a5 * w[5, p]
+                )
+                if v > hi[i, p]:
+                    hi[i, p] = v
+                if v < lo[i, p]:
+                    lo[i, p] = v
+    return hi, lo
+
+
 def von_mises(stress: np.ndarray) -> np.ndarray:
     """von Mises equivalent stress ``(..., 6) -> (...)`` [Pa]."""
     s = as_stress_array(stress)

@@ -40,6 +40,7 @@ from cranktrain.durability.critical_plane import (
     as_stress_array,
     hemisphere_normals,
     normal_stress_weights,
+    plane_extremes,
     shear_planes,
     shear_stress_weights,
     signed_von_mises,
@@ -380,18 +381,20 @@ def assess_nodes(
         if not np.all(np.isfinite(block)):
             bad = i0 + int(np.nonzero(~np.all(np.isfinite(block), axis=(1, 2)))[0][0])
             raise FatigueDataError(f"stress history of node {bad} contains NaN or infinite values")
-        if planar:
+        rows = np.arange(block.shape[0])
+        if planar and shortcut:
+            hist = None  # the planes are ranked from their extremes; one history is formed
+        elif planar:
             hist = np.einsum("ntc,cp->npt", block, W, optimize=True)  # (n, P, theta)
         elif method == "signed-von-mises":
             hist = signed_von_mises(block)[:, None, :]
         else:
             hist = abs_max_principal(block)[:, None, :]
-        rows = np.arange(hist.shape[0])
         if strength_factor is None:
             f = None
         else:
-            f = strength_factor[i0 : i0 + hist.shape[0]]
-            if f.size != hist.shape[0]:
+            f = strength_factor[i0 : i0 + rows.size]
+            if f.size != rows.size:
                 raise FatigueDataError(
                     f"strength_factor has {strength_factor.size} values, the stress has more nodes"
                 )
@@ -400,17 +403,25 @@ def assess_nodes(
             # rainflow cycle lies inside it and never reaches the Haigh line first
             # (max_min_governs, docs/fatigue.md).  So planes are ranked from max and min alone
             # and only the critical plane is rainflow-counted (for damage).
-            hi = hist.max(axis=-1)
-            lo = hist.min(axis=-1)
+            if planar:
+                hi, lo = plane_extremes(block, W)  # (n, P)
+            else:
+                hi, lo = hist.max(axis=-1), hist.min(axis=-1)
+            flip = None
             if shear:  # the sign of a shear stress is a convention: count its mean as positive
                 flip = hi + lo < 0
                 hi, lo = np.where(flip, -lo, hi), np.where(flip, -hi, lo)
-                hist = np.where(flip[..., None], -hist, hist)
             amp, mean = 0.5 * (hi - lo), 0.5 * (hi + lo)
             local = strength if f is None else strength * f[:, None]
             factors = criterion.correction.load_factor(amp, mean, local)
             k = np.argmin(factors, axis=1)
-            crit = assess_histories(hist[rows, k], criterion, f)
+            if planar:  # the critical plane's history, (n, theta)
+                governing = np.einsum("ntc,cn->nt", block, W[:, k])
+                if flip is not None:
+                    governing = np.where(flip[rows, k][:, None], -governing, governing)
+            else:
+                governing = hist[rows, k]
+            crit = assess_histories(governing, criterion, f)
             values = {
                 "safety_factor": factors[rows, k],
                 "damage": crit["damage"],
