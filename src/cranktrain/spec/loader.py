@@ -42,7 +42,7 @@ from cranktrain.spec.reader import Table
 from cranktrain.units import parse_quantity
 
 #: Optional sections and the spec module that parses each.
-SECTIONS = ("crankshaft", "torsion", "design", "durability", "dynamics")
+SECTIONS = ("crankshaft", "bearings", "torsion", "design", "durability", "dynamics")
 #: Sections that name files relative to the engine file (their parser takes ``base_dir``).
 _FILE_SECTIONS = ("durability",)
 
@@ -257,6 +257,8 @@ def parse_engine(data: dict, base_dir: Path | str = ".") -> Engine:
             ) from None
         if sname in _FILE_SECTIONS:
             sections[sname] = module.parse(table, engine, base_dir=Path(base_dir))
+        elif sname == "bearings":  # sizes default to the [crankshaft] parsed before it
+            sections[sname] = module.parse(table, engine, sections.get("crankshaft"))
         else:
             sections[sname] = module.parse(table, engine)
         table.done()
