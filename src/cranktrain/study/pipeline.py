@@ -29,6 +29,7 @@ from cranktrain import __version__, progress
 from cranktrain.results import atomic_path, load_dataset, write_dataset
 from cranktrain.spec.engine import Engine
 from cranktrain.study import store
+from cranktrain.study.bearing_stage import stage_bearings
 from cranktrain.study.fidelity import FIDELITIES, Fidelity
 from cranktrain.study.store import Store, input_key
 
@@ -696,6 +697,7 @@ def _stress_field(body, q: np.ndarray, weights: np.ndarray | None, st: xr.Datase
 
 STAGES: list[tuple[str, Callable[[RunContext], None]]] = [
     ("rigid crank train", stage_rigid),
+    ("journal bearings", stage_bearings),
     ("design study", stage_design),
     ("crankshaft FE model", stage_crankshaft),
     ("torsional vibration", stage_torsion),  # after the reduction: may use the reduced body
