@@ -96,3 +96,24 @@ def test_frames_of_the_loads(run):
     ang = math.radians(float(ds["film_thickness_min_angle"].values[0, 4, i]))
     load = np.array([ds["load_x"].values[0, 4, i], ds["load_y"].values[0, 4, i]])
     assert np.dot([math.cos(ang), math.sin(ang)], load / np.hypot(*load)) > 0.9
+
+
+def test_report_section_and_verdict(run, tmp_path):
+    import dataclasses
+
+    from cranktrain.report.bearing_plots import film_verdict
+    from cranktrain.report.job_report import write_job_report
+
+    ctx, _, ds = run
+    _, text, state = film_verdict(ds)
+    h = float(ds["min_film_thickness"].min())
+    u = float(np.nanmax(ds["min_film_thickness_grid_error"]))
+    assert state == ("pass" if h - u >= 5e-7 else "fail" if h + u < 5e-7 else "")
+    assert f"{h * 1e6:.3g} ± " in text and "limit 0.5 um" in text
+    # a limit inside the uncertainty band: no pass or fail
+    inside = ds.assign_attrs(min_film_thickness_limit=h + 0.5 * u)
+    assert film_verdict(inside)[2] == "" and "within the uncertainty" in film_verdict(inside)[1]
+    assert film_verdict(ds.assign_attrs(min_film_thickness_limit=h + 2 * u))[2] == "fail"
+    html = write_job_report(dataclasses.replace(ctx, out_dir=tmp_path), tmp_path / "r.html")
+    page = html.read_text()
+    assert "Journal bearings" in page and "minimum oil film" in page

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cranktrain.report.bearing_plots import film_verdict, section_bearings
 from cranktrain.report.flex_sections import (
     engine_tdc,
     section_durability,
@@ -40,6 +41,7 @@ def write_job_report(ctx, path: str | Path) -> Path:
         _section_rigid,
         _section_balance,
         _section_sweep,
+        section_bearings,
         _section_opposed,
         _section_design,
         _section_torsion,
@@ -127,6 +129,8 @@ def _summary(ctx) -> list[tuple[str, str, str]]:
     bearing = main_bearing_summary(ctx)
     if bearing is not None:
         rows.append(bearing)
+    if ctx.results.get("bearings") is not None:
+        rows.append(film_verdict(ctx.results["bearings"]))
     return rows
 
 
