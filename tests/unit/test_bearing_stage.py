@@ -3,21 +3,25 @@ in the frames the stage documents, with units on every variable, cached on a rer
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
+import xarray as xr
 
+from cranktrain.core.rigid import rigid_analysis
+from cranktrain.report.bearing_plots import film_verdict
+from cranktrain.report.job_report import write_job_report
 from cranktrain.results import load_dataset
 from cranktrain.spec import parse_engine
 from cranktrain.study import pipeline
-from cranktrain.study.bearing_stage import stage_bearings
+from cranktrain.study.bearing_stage import bearing_cases, stage_bearings
 
 RPM = 3000.0
 
 
-@pytest.fixture(scope="module")
-def run(tmp_path_factory, three_cylinder_dict):
+def _engine(three_cylinder_dict):
     import copy
 
     d = copy.deepcopy(three_cylinder_dict)
@@ -33,7 +37,12 @@ def run(tmp_path_factory, three_cylinder_dict):
         "oil_viscosity": "7 mPa s",
         "min_film_thickness": "0.5 um",
     }
-    engine = parse_engine(d)
+    return parse_engine(d)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory, three_cylinder_dict):
+    engine = _engine(three_cylinder_dict)
     out = tmp_path_factory.mktemp("bearings")
     stages = [("rigid", pipeline.stage_rigid), ("bearings", stage_bearings)]
     mp = pytest.MonkeyPatch()
@@ -42,10 +51,82 @@ def run(tmp_path_factory, three_cylinder_dict):
     ctx = pipeline.run_pipeline(engine, out, speeds=speeds, quiet=True)
     again = pipeline.run_pipeline(engine, out, speeds=speeds, quiet=True)
     mp.undo()
+    assert xr.load_dataset(out / "bearings.nc").attrs["Conventions"] == "CF-1.10"
     return ctx, again, load_dataset(out / "bearings.nc")
 
 
-def test_bearings_nc_units_and_cache(run):
+def test_frames_of_the_loads(three_cylinder_dict):
+    engine = _engine(three_cylinder_dict)
+    rigid = rigid_analysis(engine, [RPM * math.pi / 30], 2.0)
+    cases = bearing_cases(engine, rigid, 0)
+    assert [c[0] for c in cases] == [
+        "main-1",
+        "main-2",
+        "main-3",
+        "main-4",
+        "big-end-1",
+        "big-end-2",
+        "big-end-3",
+    ]
+    # main bearings: the shell is the block, the load the rigid model's main-bearing force
+    _, _, _, load, wj, wb, rel = cases[0]
+    np.testing.assert_array_equal(load[:, 0], rigid["main_bearing_force_x"].values[0, 0])
+    assert wj == pytest.approx(RPM * math.pi / 30) and not np.any(wb)
+    np.testing.assert_allclose(rel, np.radians(rigid["crank_angle"].values))
+    # big end at its firing TDC (crank angle 0 for cylinder 1): the rod is straight and in
+    # compression, so the crankpin pushes its big-end shell along +x (to the small end) with
+    # the rod force
+    _, _, _, load, wj, wb, rel = cases[4]
+    k = int(np.argmin(np.abs(rigid["crank_angle"].values)))
+    rod = rigid["rod_force"].values[0, 0, k]
+    assert rod > 10e3
+    assert load[k, 0] == pytest.approx(rod, rel=1e-3)
+    assert abs(load[k, 1]) < 1e-3 * rod
+    # its magnitude is the crankpin force's; the shell turns with the rod (minus its angle's
+    # rate), and the journal frame (the throw) is the rod's turned by crank minus rod angle
+    pin = np.hypot(
+        rigid["crankpin_force_tangential"].values[0, 0], rigid["crankpin_force_radial"].values[0, 0]
+    )
+    np.testing.assert_allclose(np.hypot(*load.T), pin, rtol=1e-12)
+    np.testing.assert_allclose(wb, -rigid["rod_angular_velocity"].values[0, 0])
+    beta = rigid["rod_angle"].values[0]
+    theta = np.radians(rigid["crank_angle"].values)
+    np.testing.assert_allclose(np.cos(rel), np.cos(theta - math.pi / 2 + beta), atol=1e-12)
+
+
+def _verdict_ds(h, u, limit):
+    return xr.Dataset(
+        {
+            "min_film_thickness": (("speed", "bearing"), [[h, 2 * h]]),
+            "min_film_thickness_grid_error": (("speed", "bearing"), [[u, np.nan]]),
+        },
+        coords={"speed_rpm": ("speed", [3000.0]), "bearing": ["big-end-1", "main-1"]},
+        attrs={} if limit is None else {"min_film_thickness_limit": limit},
+    )
+
+
+@pytest.mark.parametrize(
+    ("limit", "state", "words"),
+    [
+        (0.5e-6, "pass", "limit 0.5 um"),
+        (1.1e-6, "", "within the uncertainty"),
+        (2.0e-6, "fail", "limit 2 um"),
+        (None, "", "no limit given"),
+    ],
+)
+def test_film_verdict_states_its_uncertainty(limit, state, words):
+    # h = 1.0 ± 0.2 um: pass only when the whole band clears the limit
+    name, text, got = film_verdict(_verdict_ds(1.0e-6, 0.2e-6, limit))
+    assert name == "minimum oil film" and got == state
+    assert text.startswith("1 ± 0.2 um (big-end-1, 3000 rpm") and words in text
+
+
+# The whole stage through the pipeline: minutes of orbits on a shared machine.  The default
+# suite keeps the stage's frames (test_frames_of_the_loads), the verdict
+# (test_film_verdict_states_its_uncertainty) and the orbit solver
+# (tests/validation/test_journal_orbit.py).
+@pytest.mark.slow
+def test_bearings_nc_units_cache_and_report(run, tmp_path):
     _, again, ds = run
     assert list(ds["bearing"].values) == [
         "main-1",
@@ -69,51 +150,10 @@ def test_bearings_nc_units_and_cache(run):
         np.count_nonzero(np.isfinite(err)) == 1
         and np.argmin(h) == np.flatnonzero(np.isfinite(err))[0]
     )
-
-
-def test_frames_of_the_loads(run):
-    ctx, _, ds = run
-    rigid = ctx.results["rigid_sweep"]
-    # main bearings: the shell is the block, the load is the rigid model's main-bearing force
-    np.testing.assert_allclose(
-        ds["load_x"].values[0, :4], rigid["main_bearing_force_x"].values[0], rtol=0, atol=1e-9
-    )
-    # big end at its firing TDC (crank angle 0 for cylinder 1): the rod is straight and in
-    # compression, so the crankpin pushes its big-end shell along +x (to the small end) with
-    # the rod force
-    k = int(np.argmin(np.abs(ds["crank_angle"].values)))
-    rod = rigid["rod_force"].values[0, 0, k]
-    assert rod > 10e3
-    assert ds["load_x"].values[0, 4, k] == pytest.approx(rod, rel=1e-3)
-    assert abs(ds["load_y"].values[0, 4, k]) < 1e-3 * rod
-    # the journal frame only turns the load
-    for frame in ("", "journal_"):
-        mag = np.hypot(ds[f"load_{frame}x"].values, ds[f"load_{frame}y"].values)
-        np.testing.assert_allclose(mag, np.hypot(ds["load_x"].values, ds["load_y"].values))
-    # at the firing peak the journal is pushed along the load: the minimum film lies there
-    # (within the attitude angle)
-    i = int(np.argmax(np.hypot(ds["load_x"].values[0, 4], ds["load_y"].values[0, 4])))
-    ang = math.radians(float(ds["film_thickness_min_angle"].values[0, 4, i]))
-    load = np.array([ds["load_x"].values[0, 4, i], ds["load_y"].values[0, 4, i]])
-    assert np.dot([math.cos(ang), math.sin(ang)], load / np.hypot(*load)) > 0.9
-
-
-def test_report_section_and_verdict(run, tmp_path):
-    import dataclasses
-
-    from cranktrain.report.bearing_plots import film_verdict
-    from cranktrain.report.job_report import write_job_report
-
-    ctx, _, ds = run
-    _, text, state = film_verdict(ds)
+    ctx = run[0]
     h = float(ds["min_film_thickness"].min())
     u = float(np.nanmax(ds["min_film_thickness_grid_error"]))
-    assert state == ("pass" if h - u >= 5e-7 else "fail" if h + u < 5e-7 else "")
-    assert f"{h * 1e6:.3g} ± " in text and "limit 0.5 um" in text
-    # a limit inside the uncertainty band: no pass or fail
-    inside = ds.assign_attrs(min_film_thickness_limit=h + 0.5 * u)
-    assert film_verdict(inside)[2] == "" and "within the uncertainty" in film_verdict(inside)[1]
-    assert film_verdict(ds.assign_attrs(min_film_thickness_limit=h + 2 * u))[2] == "fail"
+    assert 0 < u < 0.05 * h
     html = write_job_report(dataclasses.replace(ctx, out_dir=tmp_path), tmp_path / "r.html")
     page = html.read_text()
     assert "Journal bearings" in page and "minimum oil film" in page

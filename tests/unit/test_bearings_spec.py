@@ -129,3 +129,14 @@ def test_bad_values_one_line_naming_the_field(engine_dict, spec, crankshaft, mes
     with pytest.raises(EngineSpecError, match=message) as err:
         parse_engine(_with(engine_dict, spec, crankshaft))
     assert "\n" not in str(err.value)
+
+
+def test_refused_for_opposed_piston_engines():
+    import tomllib
+
+    from cranktrain.spec import example_path
+
+    d = tomllib.loads(example_path("opposed-piston").read_text())
+    d["bearings"] = {"clearance": "25 um", "oil_viscosity": "7 mPa s"}
+    with pytest.raises(EngineSpecError, match=r"^bearings: not supported for opposed-piston"):
+        parse_engine(d)

@@ -126,6 +126,11 @@ def _per_bearing(
 def parse(table: Table, engine, crankshaft=None) -> BearingsSpec:
     """Entry point used by :func:`cranktrain.spec.load_engine` for ``[bearings]``;
     `crankshaft` is the parsed ``[crankshaft]`` (or None), which gives the default sizes."""
+    if engine.layout == "opposed-piston":
+        raise EngineSpecError(
+            "bearings: not supported for opposed-piston engines (the bearings stage takes its "
+            "loads from the slider-crank rigid model)"
+        )
     n_main = len(engine.main_bearing_positions)
     n_pin = len(engine.cylinders)
     if crankshaft is not None and len(crankshaft.journals) != n_main:
