@@ -75,7 +75,9 @@ its angle, peak pressure and its angle, friction torque, force and variable.
 :meth:`FiniteJournalBearing.static_eccentricity` is the inverse problem: the eccentricity
 vector at which the film carries a given steady load (a 2-D root find on the force balance).
 
-Not wired into the multibody model or the pipeline yet (docs/dynamics.md).
+Not wired into the multibody model yet; ``cranktrain run`` uses it for the dynamically loaded
+main and big-end bearings through :mod:`~cranktrain.dynamics.multibody.journal_orbit`
+(docs/dynamics.md).
 
 Hand-written: the FD scheme and active set are short; the libraries for it (e.g. ROSS's
 fluid-flow module) bring their own conventions and a projected SOR with tolerances.
