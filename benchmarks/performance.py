@@ -37,6 +37,7 @@ RUNS = [
     ("dynamics", ["--repeat", "2"]),
     ("sparse_products", ["--size", "0.007", "--repeat", "20"]),
     ("design", ["--repeat", "3"]),
+    ("bearings", ["--repeat", "3"]),
 ]
 LARGE = [("modes", ["--repeat", "1", "--size", "0.0038", "--no-superlu"])]
 

@@ -94,11 +94,12 @@ def test_frames_of_the_loads(three_cylinder_dict):
     np.testing.assert_allclose(np.cos(rel), np.cos(theta - math.pi / 2 + beta), atol=1e-12)
 
 
-def _verdict_ds(h, u, limit):
+def _verdict_ds(h, u, limit, beyond=0):
     return xr.Dataset(
         {
             "min_film_thickness": (("speed", "bearing"), [[h, 2 * h]]),
             "min_film_thickness_grid_error": (("speed", "bearing"), [[u, np.nan]]),
+            "samples_beyond_table": (("speed", "bearing"), [[beyond, 0]]),
         },
         coords={"speed_rpm": ("speed", [3000.0]), "bearing": ["big-end-1", "main-1"]},
         attrs={} if limit is None else {"min_film_thickness_limit": limit},
@@ -157,3 +158,8 @@ def test_bearings_nc_units_cache_and_report(run, tmp_path):
     html = write_job_report(dataclasses.replace(ctx, out_dir=tmp_path), tmp_path / "r.html")
     page = html.read_text()
     assert "Journal bearings" in page and "minimum oil film" in page
+
+
+def test_no_verdict_where_the_film_table_is_extrapolated():
+    _, text, state = film_verdict(_verdict_ds(1.0e-6, 0.2e-6, 0.5e-6, beyond=3))
+    assert state == "" and "no verdict" in text

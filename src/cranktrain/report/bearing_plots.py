@@ -5,7 +5,8 @@ over speed against the engine file's limit, peak film pressure and friction powe
 The verdict on the minimum film states its uncertainty: the film-grid error of the thinnest
 film (the stage's second orbit on a table twice as coarse) as a band ``h ± u``; pass only when
 the whole band clears the limit, fail when the whole band is below it, otherwise "within the
-uncertainty".  Units are converted for display only (um, MPa, W, rpm).
+uncertainty"; none either when the thinnest film lies beyond the film table's eccentricities
+(extrapolated there).  Units are converted for display only (um, MPa, W, rpm).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import math
 
 import numpy as np
 
+from cranktrain.dynamics.multibody.journal_orbit import TABLE_ECCENTRICITY
 from cranktrain.report.html import Figure, Section, Table, figure_png
 
 #: What the film results assume (the verdict names it).
@@ -43,6 +45,14 @@ def film_verdict(ds) -> tuple[str, str, str] | None:
     if limit is None:
         return "minimum oil film", text + "; no limit given", ""
     limit = float(limit)
+    beyond = "samples_beyond_table" in ds and ds["samples_beyond_table"].values[ks, kb] > 0
+    if beyond:  # the film there is extrapolated from the table: no defensible verdict
+        return (
+            "minimum oil film",
+            f"{text} (limit {limit * 1e6:.3g} um); the eccentricity passes the film table's "
+            f"{TABLE_ECCENTRICITY[-1]}: extrapolated, no verdict",
+            "",
+        )
     if hmin - u >= limit:
         state = "pass"
     elif hmin + u < limit:
