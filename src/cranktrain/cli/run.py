@@ -20,7 +20,8 @@ def register(sub):
         help="the whole job: every analysis the engine file supports, and the HTML report",
         description=(
             "Validate ENGINE, then run the rigid crank train and balance (the two-piston model and, with "
-            "a [design] section, the design study on Dask for opposed-piston engines), torsional "
+            "a [design] section, the design study on Dask for opposed-piston engines), the main and "
+            "big-end journal bearings over speed (with a [bearings] section: OUT/bearings.nc), torsional "
             "vibration (with a [torsion] section), the UR M53 check over speed, and with a [crankshaft] "
             "section the crankshaft mesh, modes, Craig-Bampton reduction, flexible dynamics at rated "
             "speed and the durability sweep (steady-state dynamics, fillet stresses and fatigue safety "

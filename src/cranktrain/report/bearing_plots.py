@@ -171,7 +171,9 @@ def section_bearings(ctx) -> Section | None:
     paragraphs = [
         f"Oil viscosity {float(ds.attrs['oil_viscosity']) * 1e3:.3g} mPa s. "
         f"{verdict[1]}. Model: {ASSUMPTIONS}. The film-grid error is the difference of the "
-        "thinnest film between the default film table and one twice as coarse each way."
+        "thinnest film between the default film table and one twice as coarse each way; the "
+        "table's interpolation (within 1 % of the squeeze velocity against direct film "
+        "solutions) and the model's assumptions are not in that band."
     ]
     return Section(
         "Journal bearings",
