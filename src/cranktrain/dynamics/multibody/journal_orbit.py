@@ -32,10 +32,12 @@ Why the mobility method and not a Reynolds solve per time step: the finite-beari
 against Raimondi & Boyd) is solved once per ``L/D`` on a table of ``eps`` by squeeze
 direction (:class:`SqueezeMobility`, mirror symmetry halves it), and the orbit then costs
 spline evaluations, not a 2-D root find of film solves at each of thousands of time steps.
-The price is the table's interpolation error, held below the film's own discretisation error
-(``test_journal_orbit``).  Beyond the table's last eccentricity the mobility is continued by
-the power law of its last two nodes (it vanishes at ``eps = 1``, so the orbit stays inside the
-clearance) and :attr:`JournalOrbit.beyond_table` counts those samples.
+The price is the table's interpolation error: within 1.0 % of the squeeze velocity and 2.3 %
+of the peak pressure against direct film solves (``test_journal_orbit``), the size of the film
+grid's own error against Raimondi & Boyd.  Beyond the table's last eccentricity (0.97, where
+the default film grid still resolves the pressure spike) the scaled table is held (see
+:class:`SqueezeMobility`: the film force grows like ``(1 - eps²)^-2``, so the orbit stays inside
+the clearance) and :attr:`JournalOrbit.beyond_table` counts those samples.
 
 Periodic orbit: cycles are integrated (``scipy.integrate.solve_ivp``) from the start point of
 the previous cycle's end until the orbit closes (``periodicity``, in units of ``c``).
@@ -102,10 +104,10 @@ class SqueezeMobility:
 
     The table holds the dimensionless film force ``g`` (eccentricity frame) and the peak
     pressure per unit squeeze velocity over (``eps``, squeeze direction ``alpha``), both times
-    :func:`_scale`: a cubic spline in ``eps`` of periodic cubic splines in ``alpha``.  :meth:`velocity` inverts it for
-    a load direction by a Newton iteration on ``alpha``; beyond the last tabulated
-    eccentricity the scaled table is held at its last row (``g ~ (1 - eps²)^-2``, between the
-    short-bearing rotation and squeeze asymptotes)."""
+    :func:`_scale`: a cubic spline in ``eps`` of periodic cubic splines in ``alpha``.
+    :meth:`velocity` inverts it for a load direction by a Newton iteration on ``alpha``;
+    beyond the last tabulated eccentricity the scaled table is held at its last row
+    (``g ~ (1 - eps²)^-2``, between the short-bearing rotation and squeeze asymptotes)."""
 
     width_ratio: float
     n_circumferential: int = TABLE_GRID[0]
@@ -170,13 +172,6 @@ class SqueezeMobility:
     def _spline(self, row: np.ndarray, q: int, j: int, t: float) -> float:
         k = self._next[j]
         return _segment(row[j, q], row[k, q], row[j, q + 3], row[k, q + 3], self._step(), t)[0]
-
-    def force(self, eps: float, alpha: float) -> np.ndarray:
-        """Dimensionless film force ``g`` (2,), eccentricity frame, of a unit squeeze velocity
-        in direction ``alpha`` [rad] at ratio ``eps``: ``F = mu R L (R/c)² |V| g``."""
-        row = self._row(eps)
-        j, t = self._local(alpha)
-        return np.array([self._spline(row, q, j, t) for q in (0, 1)])
 
     def velocity(self, eps: float, beta: float) -> tuple[float, float]:
         """Squeeze velocity ``(alpha, |V|)`` per unit dimensionless load ``W / (mu R L (R/c)²)``
