@@ -16,6 +16,9 @@ References:
 * a load rotating at half the journal speed carries nothing (Reynolds' right-hand side has
   ``omega - 2 phi_dot``): the journal whirls with it and squeezes the film as without rotation,
   on the same eps(t).
+* turning load and surfaces: a load of constant size turning at ``w_L`` on a journal at
+  ``w_j`` in a shell at ``w_b`` is carried like a steady load at ``|w_j + w_b - 2 w_L|``
+  (Booker 1965; Hamrock ch. 17), checked against R&B's steady eccentricity;
 * short-bearing rotation (Ocvirk 1952): a steady load at L/D = 1/16 against
   ``OcvirkBearing.load_capacity``, the closed-form short-bearing capacity.
 """
@@ -66,6 +69,29 @@ def test_steady_load_gives_raimondi_boyd_eccentricity_and_friction(eps):
     )
     assert np.hypot(*(sol.force + load[0])) < 5e-5 * W
     assert o.p_max[0] == pytest.approx(sol.p_max, rel=1e-3)
+
+
+@pytest.mark.parametrize(
+    ("journal", "shell", "load"),
+    [(1.0, 0.0, 1.0), (0.6, 0.4, 0.0), (0.7, 0.3, 1.0)],
+    ids=["load-turning-with-journal", "journal-and-shell-turning", "both-and-load-turning"],
+)
+def test_equivalent_speed_of_turning_surfaces_and_load(journal, shell, load):
+    # a load of constant size turning at w_L on a journal at w_j in a shell at w_b is carried
+    # like a steady load at the speed |w_j + w_b - 2 w_L| (Booker 1965; Hamrock ch. 17,
+    # dynamically loaded bearings): the journal circles at the steady eccentricity, R&B's 0.8
+    S, _ = RAIMONDI_BOYD_HALF[0.8]
+    w_eq = abs(journal + shell - 2 * load) * OMEGA
+    assert w_eq == pytest.approx(OMEGA)
+    W = MU * w_eq / (2 * math.pi) * (R / C) ** 2 * 2 * R * R / S
+    rate = (load - shell) * OMEGA  # of the load in the shell frame; one turn is the period
+    t = np.arange(N_SAMPLES) * (2 * math.pi / abs(rate)) / N_SAMPLES
+    th = rate * t
+    o = DynamicBearing(R, R, C, MU).orbit(
+        t, W * np.column_stack([np.cos(th), np.sin(th)]), journal * OMEGA, shell * OMEGA
+    )
+    # measured -0.047 % in all three, the steady case's figure (and constant to 1e-6)
+    np.testing.assert_allclose(o.eccentricity_ratio, 0.8, rtol=0.002)
 
 
 def test_mobility_table_interpolation_against_direct_film_solutions():
