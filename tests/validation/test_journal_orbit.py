@@ -7,9 +7,10 @@ References:
   Sommerfeld number and friction variable (R/c) f at L/D = 1/2 (the values of
   ``test_reynolds_bearing``: Hamrock, *Fundamentals of Fluid Film Lubrication*; Shigley ch. 12).
   A constant load at constant speed must give the orbit of one point at R&B's eccentricity.
-* short-bearing pure squeeze: the short-bearing film of a journal moving along the line of
-  centres, ``p = 6 mu c eps_dot cos(psi) (L²/4 - z²) / h³`` where positive (Booker 1965;
-  Hamrock ch. 12, squeeze film), integrates over the width to the load
+* short-bearing pure squeeze: the short-bearing Reynolds equation (Ocvirk's approximation,
+  circumferential flow dropped) of a journal moving along the line of centres integrates in
+  closed form over the width to ``p = 6 mu c eps_dot cos(psi) (L²/4 - z²) / h³`` where
+  positive (the squeeze half of the film), and to the load
   ``W = (mu R L³ / c²) eps_dot J(eps)``, ``J = ∫_{-π/2}^{π/2} cos² psi / (1 - eps cos psi)³ dpsi``;
   under a constant load from rest the time from eps_0 to eps_1 is
   ``t = mu R L³ / (c² W) ∫ J d eps``.
@@ -18,7 +19,8 @@ References:
   on the same eps(t).
 * turning load and surfaces: a load of constant size turning at ``w_L`` on a journal at
   ``w_j`` in a shell at ``w_b`` is carried like a steady load at ``|w_j + w_b - 2 w_L|``
-  (Booker 1965; Hamrock ch. 17), checked against R&B's steady eccentricity;
+  (Booker 1965; Hamrock, *Fundamentals of Fluid Film Lubrication*, dynamically loaded
+  journal bearings), checked against R&B's steady eccentricity;
 * short-bearing rotation (Ocvirk 1952): a steady load at L/D = 1/16 against
   ``OcvirkBearing.load_capacity``, the closed-form short-bearing capacity.
 """
@@ -78,7 +80,7 @@ def test_steady_load_gives_raimondi_boyd_eccentricity_and_friction(eps):
 )
 def test_equivalent_speed_of_turning_surfaces_and_load(journal, shell, load):
     # a load of constant size turning at w_L on a journal at w_j in a shell at w_b is carried
-    # like a steady load at the speed |w_j + w_b - 2 w_L| (Booker 1965; Hamrock ch. 17,
+    # like a steady load at the speed |w_j + w_b - 2 w_L| (Booker 1965; Hamrock, the chapter on
     # dynamically loaded bearings): the journal circles at the steady eccentricity, R&B's 0.8
     S, _ = RAIMONDI_BOYD_HALF[0.8]
     w_eq = abs(journal + shell - 2 * load) * OMEGA
