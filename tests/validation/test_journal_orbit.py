@@ -201,10 +201,33 @@ def test_dynamic_orbit_is_periodic_and_carries_the_load():
         # on the firing pulse), torque 3e-5 .. 5.5e-4
         assert np.hypot(*(sol.force + load[i])) < 0.01 * W, i
         assert o.friction_torque[i] == pytest.approx(sol.friction_torque, rel=1e-3), i
+        # energy: the viscous dissipation of that film, integrated from its pressure field,
+        # is the friction power plus the squeeze power -F . de/dt (F = -load)
+        squeeze = float(load[i] @ (C * v))
+        # measured 3e-4 .. 1.2e-3 (finite differences of the film field), the squeeze power
+        # 3 .. 84 % of the dissipation
+        assert _dissipation(sol, MU, om[i] * R, C, e) == pytest.approx(
+            o.friction_power[i] + squeeze, rel=3e-3
+        ), i
     # friction energy over the cycle: the mean power times the period
     period = t[-1] + t[1]
     energy = np.trapezoid(np.append(o.friction_power, o.friction_power[0]), np.append(t, period))
     assert energy == pytest.approx(o.mean_friction_power * period, rel=1e-3)
+
+
+def _dissipation(sol, mu, U, c, eps):
+    """Viscous dissipation [W] of a film solution: the integral of the Couette plus Poiseuille
+    dissipation ``mu U² / h + h³ |grad p|² / (12 mu)`` over the bearing (whole clearance
+    sheared, as the friction model), by central differences of the solver's pressure."""
+    p, psi, z = sol.pressure, sol.psi, sol.z
+    dpsi, dz = 2 * math.pi / psi.size, z[1] - z[0]
+    radius = R
+    h = c * (1 - eps * np.cos(psi))[:, None]
+    grad2 = ((np.roll(p, -1, 0) - np.roll(p, 1, 0)) / (2 * dpsi * radius)) ** 2
+    grad2 = grad2 + np.gradient(p, dz, axis=1) ** 2
+    wz = np.full(z.size, dz)
+    wz[[0, -1]] = dz / 2
+    return float(np.sum((mu * U**2 / h + h**3 * grad2 / (12 * mu)) * radius * dpsi * wz))
 
 
 def test_orbit_refuses_bad_input():
