@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass
 
 from cranktrain.errors import EngineSpecError
+from cranktrain.spec.plausibility import LIMITS
 from cranktrain.spec.reader import Table
 
 
@@ -94,8 +95,11 @@ def _temperature(table: Table, key: str, raw) -> float:
             value = _kelvin(text, f)
     else:
         value = _kelvin(raw, f)
-    if not 200.0 <= value <= 600.0:
-        raise EngineSpecError(f"{f}: {raw!r} is outside the oil temperatures accepted (200-600 K)")
+    lo, hi = LIMITS["oil_temperature"]
+    if not lo <= value <= hi:
+        raise EngineSpecError(
+            f"{f}: {raw!r} is outside the oil temperatures accepted ({lo:g}-{hi:g} K)"
+        )
     return value
 
 
@@ -166,7 +170,9 @@ def parse(table: Table, engine, crankshaft=None) -> BearingsSpec:
     raw = table.data.get("oil_viscosity")
     temperature = None
     if isinstance(raw, list):
-        mus = table.quantities("oil_viscosity", "viscosity", positive=True)
+        mus = table.quantities(
+            "oil_viscosity", "viscosity", positive=True, maximum=LIMITS["oil_viscosity"][1]
+        )
         temps = table.raw_list("oil_viscosity_temperatures", None)
         if temps is None or len(temps) != 3 or len(mus) != 3:
             raise EngineSpecError(
@@ -180,8 +186,12 @@ def parse(table: Table, engine, crankshaft=None) -> BearingsSpec:
         temperature = _temperature(table, "oil_temperature", t_raw)
         mu = vogel_viscosity(temps_k, mus, temperature, table.field("oil_viscosity"))
     else:
-        mu = table.quantity("oil_viscosity", "viscosity", positive=True, maximum=10.0)
-    limit = table.quantity("min_film_thickness", "length", None, positive=True, maximum=1e-4)
+        mu = table.quantity(
+            "oil_viscosity", "viscosity", positive=True, maximum=LIMITS["oil_viscosity"][1]
+        )
+    limit = table.quantity(
+        "min_film_thickness", "length", None, positive=True, maximum=LIMITS["film_thickness"][1]
+    )
     mains = tuple(BearingGeometry(*v) for v in zip(*sizes["main"], strict=True))
     pins = tuple(BearingGeometry(*v) for v in zip(*sizes["pin"], strict=True))
     return BearingsSpec(mains, pins, mu, limit, temperature)

@@ -50,6 +50,9 @@ LIMITS: dict[str, tuple[float | None, float | None]] = {
     "unbalance": (0.0, 1e6),  # balance-shaft unbalance m e [kg m]
     "speed": (0.0, 1e5 * _RPM),
     "crankcase_pressure": (0.0, 1e7),
+    "oil_viscosity": (0.0, 10.0),  # dynamic [Pa s]: engine oils are 1e-3 .. 1 Pa s
+    "film_thickness": (0.0, 1e-4),  # minimum oil-film limit [m]
+    "oil_temperature": (200.0, 600.0),  # [K]
 }
 
 #: Most speeds a speed grid may hold (the engine file's ``speed_range`` at ``speed_step``, a
