@@ -122,7 +122,7 @@ def test_film_verdict_states_its_uncertainty(limit, state, words):
     assert text.startswith("1 ± 0.2 um (big-end-1, 3000 rpm") and words in text
 
 
-# The whole stage through the pipeline: minutes of orbits on a shared machine.  The default
+# The whole stage through the pipeline (the orbits of all seven bearings and a rerun).  The default
 # suite keeps the stage's frames (test_frames_of_the_loads), the verdict
 # (test_film_verdict_states_its_uncertainty) and the orbit solver
 # (tests/validation/test_journal_orbit.py).
