@@ -2,8 +2,7 @@
 modes, reduction, flexible dynamics with two rods on each crankpin, durability, report).
 
 Its balance against the textbook closed forms: ``tests/analytic/test_v_engine_balance.py``
-(default suite); this end-to-end run is long (about four minutes at draft fidelity on a
-2-core machine) and runs with ``-m slow``.  The three-cylinder run covers the chain in the
+(default suite); this end-to-end run is long and runs with ``-m slow``.  The three-cylinder run covers the chain in the
 default suite (``tests/golden/test_pipeline_examples.py``).
 """
 
@@ -29,6 +28,7 @@ def test_v8_run_end_to_end(tmp_path):
         "dynamics.nc",
         "durability.nc",
         "safety_factor.pvd",
+        "bearings.nc",
         "report.html",
     ):
         assert (out / name).stat().st_size > 0, name
@@ -52,3 +52,7 @@ def test_v8_run_end_to_end(tmp_path):
     assert np.isfinite(dur.attrs["min_safety_factor"])
     assert np.isfinite(dur.attrs["min_safety_factor_error"])
     assert dur.attrs["verdict"] in ("PASS", "FAIL", "NOT CONVERGED")
+    # the example's [bearings]: five mains and eight big ends (two on each crankpin)
+    brg = xr.load_dataset(out / "bearings.nc")
+    assert brg.sizes["bearing"] == 13
+    assert np.all(np.isfinite(brg["min_film_thickness"].values))
