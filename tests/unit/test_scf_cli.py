@@ -217,10 +217,15 @@ def test_m53_bad_scf_files_one_line(scf_files, tmp_path, capsys):
         (["three-cylinder", "--scf", str(other)], "was not written by `cranktrain scf`"),
         (["three-cylinder", "--scf", str(orphan)], "throw dimensions orphan.throw-dimension.csv"),
         (["three-cylinder", "--scf", str(bad_csv)], "was not written by `cranktrain scf`"),
-        (["three-cylinder", "--scf", str(old)], "without the bores: run `cranktrain scf` again"),
         ([str(thicker), "--scf", str(folder / "scf.nc")], "web_thickness = 17 mm, the engine has"),
         (["opposed-piston", "--scf", str(folder / "scf.nc")], "no throw sits alone"),
     ]
+    # a format-1 file (no bores; its bay models were solid) reads as bores of zero
+    old_ds = read_scf(old)
+    assert list(old_ds["dimension"].values) == list(read_scf(folder / "scf.nc")["dimension"].values)
+    assert float(old_ds["dimensions"].sel(throw=1, dimension="crankpin_bore")) == 0.0
+    assert main(["m53", "three-cylinder", "--scf", str(old), "--speed", "3800"]) == 0
+    capsys.readouterr()
     for argv, fragment in cases:
         assert main(["m53", *argv, "--speed", "3800"]) == 2, argv
         line = _one_error_line(capsys)

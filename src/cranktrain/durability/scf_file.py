@@ -23,8 +23,8 @@ from cranktrain.errors import EngineSpecError
 
 #: Format tag of ``scf.nc`` files (2: the bores among the dimensions).
 FORMAT = "cranktrain-scf 2"
-#: Tags of earlier formats, refused with a request to rerun ``cranktrain scf``.
-OLD_FORMATS = ("cranktrain-scf 1",)
+#: Format 1 had no bores: its bay models were solid, so it is read with bores of zero.
+FORMAT_1 = "cranktrain-scf 1"
 
 #: Dimensions stored in ``scf.nc`` to recognise the geometry it was computed for.
 DIMENSIONS = (
@@ -40,9 +40,18 @@ DIMENSIONS = (
     "crankpin_recess",
     "journal_recess",
 )
-#: The dimensions of format 1 (no bores: its factors cannot be matched to a bored throw).
-_OLD_DIMENSIONS = tuple(d for d in DIMENSIONS if not d.endswith("_bore"))
-_OLD = "was written by an earlier cranktrain without the bores: run `cranktrain scf` again"
+#: The dimensions of format 1.
+_BORES = ("crankpin_bore", "journal_bore")
+_FORMAT_1_DIMENSIONS = tuple(d for d in DIMENSIONS if d not in _BORES)
+
+
+def _with_zero_bores(dimensions):
+    """Format-1 throw dimensions (an ``(throw, dimension)`` DataArray) with the bores, zero."""
+    import xarray as xr
+
+    zero = xr.zeros_like(dimensions.isel(dimension=slice(0, len(_BORES))))
+    zero = zero.assign_coords(dimension=list(_BORES))
+    return xr.concat([dimensions, zero], dim="dimension").sel(dimension=list(DIMENSIONS))
 
 
 def scf_dataset(results: list[ThrowSCF], engine_name: str = ""):
@@ -170,10 +179,10 @@ def _read_scf_nc(p):
     import xarray as xr
 
     ds = xr.load_dataset(p, engine="h5netcdf")
-    if ds.attrs.get("format") in OLD_FORMATS:
-        raise EngineSpecError(f"--scf: {p} {_OLD}")
-    if ds.attrs.get("format") != FORMAT or "fe" not in ds or "dimensions" not in ds:
+    if ds.attrs.get("format") not in (FORMAT, FORMAT_1) or "fe" not in ds or "dimensions" not in ds:
         return None
+    if ds.attrs["format"] == FORMAT_1:
+        ds = ds.drop_dims("dimension").assign(dimensions=_with_zero_bores(ds["dimensions"]))
     return ds
 
 
@@ -192,8 +201,8 @@ def _read_scf_csv(p):
         return None
     fe = main.set_index(["throw", "factor"])["fe [1]"].to_xarray()
     dimensions = dims.set_index(["throw", "dimension"])["dimensions [m]"].to_xarray()
-    if set(dimensions["dimension"].values) == set(_OLD_DIMENSIONS):
-        raise EngineSpecError(f"--scf: {p} {_OLD}")
+    if set(dimensions["dimension"].values) == set(_FORMAT_1_DIMENSIONS):
+        dimensions = _with_zero_bores(dimensions)
     if set(fe["factor"].values) != set(FACTORS) or set(dimensions["dimension"].values) != set(
         DIMENSIONS
     ):
