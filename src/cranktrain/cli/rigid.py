@@ -16,7 +16,7 @@ def register(sub):
             "irregularity, main-bearing loads and free forces/moments by order. One --speed gives "
             "results over (cylinder, crank_angle); several speeds (or --speeds) add a speed "
             "dimension. Without a speed the engine's rated speed is used. Results are in SI "
-            "(N, N m, Pa, m; crank_angle in degrees, 0 = cylinder 1 firing TDC; speed in rad/s "
+            "(N, N m, Pa, m; crank_angle in degrees, 0 = throw 1 at top, cylinder 1's firing TDC when upright; speed in rad/s "
             "with speed_rpm alongside)."
         ),
     )

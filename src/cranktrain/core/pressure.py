@@ -512,7 +512,7 @@ def gas_pressure_traces(
 ) -> np.ndarray:
     """Absolute pressures [Pa] of all cylinders on an engine crank-angle grid.
 
-    ``theta`` [rad] is the crank angle with 0 at cylinder 1's firing TDC; cylinder ``k``
+    ``theta`` [rad] is the crank angle (throw 1 from top, :mod:`cranktrain.spec.engine`); cylinder ``k``
     (row ``k - 1``) sees ``alpha = theta - firing_angle_k``.  Returns ``(n_cylinder, n_theta)``
     for a scalar ``speed`` [rad/s], else ``(n_speed, n_cylinder, n_theta)``.  Cylinders whose
     ``index`` is in `motored` misfire (:func:`motored_source_pressure`).

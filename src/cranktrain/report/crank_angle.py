@@ -2,7 +2,8 @@
 
 :func:`crank_angle_axis` puts one cycle on the x axis: 0-720 deg in 180-deg steps for a
 four-stroke, 0-360 deg in 90-deg steps for a two-stroke, with dotted marks at cylinder 1's top
-dead centres (0 = firing TDC; 360 the gas-exchange TDC of a four-stroke).  :func:`closed`
+dead centres (its firing TDC, 0 for an upright cylinder 1; 360 deg later the gas-exchange TDC of a
+four-stroke).  :func:`closed`
 appends the first sample of a periodic signal after its last one, so a curve over one cycle
 (a polar diagram, a history on the 0-720 axis) is drawn without a gap at the cycle's end.
 """

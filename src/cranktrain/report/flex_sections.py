@@ -121,7 +121,7 @@ def dynamics_figure(ds, cycle_deg: float, *, tdc=None, title: str = ""):
     th, vm, _ = one_cycle(a, ds["hot_spot_von_mises"].values, cycle_deg=cycle_deg)
     ax3.plot(th, vm / 1e6, color="C3")
     ax3.set_ylabel("hot-spot von Mises [MPa]")
-    ax3.set_xlabel("crank angle [deg] (0 = cylinder 1 firing TDC)")
+    ax3.set_xlabel("crank angle [deg] (throw 1 from top)")
     span = None if whole else (float(th[0]), float(th[-1]))
     for ax in (ax1, ax2, ax3):
         crank_angle_axis(ax, cycle_deg, span=span, tdc=tdc, label_tdc=ax is ax1)
@@ -140,7 +140,7 @@ def hot_spot_history_figure(ds, k: int, cycle_deg: float, *, tdc=None):
     )
     ax.plot(th, vm / 1e6)
     crank_angle_axis(ax, cycle_deg, span=None if whole else (th[0], th[-1]), tdc=tdc)
-    ax.set_xlabel("crank angle [deg] (0 = cylinder 1 firing TDC)")
+    ax.set_xlabel("crank angle [deg] (throw 1 from top)")
     ax.set_ylabel("von Mises [MPa]")
     ax.set_title(
         f"Critical node {int(ds['critical_node'][k])} at {float(ds['speed_rpm'][k]):.0f} rpm"

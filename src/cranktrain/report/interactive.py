@@ -408,7 +408,7 @@ def flexible_dynamics(ds, cycle_deg: float, *, tdc=None, title: str = ""):
         fig.add_vline(x=float(x), line={"color": "#595959", "width": 1, "dash": "dot"})
     _layout(fig, title, "", "", width=680, height=720, hovermode="x unified")
     fig.update_xaxes(range=[lo, hi], dtick=step, tick0=0.0)
-    fig.update_xaxes(title_text="crank angle [deg] (0 = cylinder 1 firing TDC)", row=3, col=1)
+    fig.update_xaxes(title_text="crank angle [deg] (throw 1 from top)", row=3, col=1)
     for row, label in (
         (1, "free-end twist [arcmin]"),
         (2, "main-bearing force [kN]"),

@@ -239,7 +239,7 @@ def _section_engine(ctx) -> Section:
             "m_rec [kg]",
             "m_rot [kg]",
             "throw angle [deg]",
-            "firing TDC [deg]",
+            "firing after cyl. 1 [deg]",
         ),
         tuple(rows),
         "Cylinders and masses",
@@ -312,7 +312,9 @@ def _section_rigid(ctx) -> Section | None:
             figs.append(InteractiveFigure(figure_png(fig), caption, build(ds)))
     return Section(
         "Rigid crank train at rated speed",
-        [f"Speed {float(ds['speed']) * _RPM:.0f} rpm; crank angle 0 = cylinder 1 firing TDC."],
+        [
+            f"Speed {float(ds['speed']) * _RPM:.0f} rpm; crank angle of throw 1 from top (dotted: cylinder 1's TDCs)."
+        ],
         [],
         figs,
     )

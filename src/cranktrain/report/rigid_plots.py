@@ -85,7 +85,7 @@ def kinematics_plot(ds, cylinder: int = 1):
         ax.plot(*_over_cycle(ds, c[name].values * scale), color="C0", lw=1.4)
         ax.set_ylabel(label)
         _angle_ticks(ax, ds, label_tdc=k == 0)
-    axes[-1].set_xlabel("crank angle [deg] (0 = cylinder 1 firing TDC)")
+    axes[-1].set_xlabel("crank angle [deg] (throw 1 from top)")
     fig.suptitle(
         f"Piston kinematics, {dim} {cylinder}, {_rpm(ds):.0f} rpm (down the bore positive)"
     )
@@ -114,7 +114,7 @@ def forces_plot(ds, cylinder: int = 1):
     line(bot, c["crankpin_force_tangential"], label="crankpin tangential", color="C5")
     line(bot, c["crankpin_force_radial"], label="crankpin radial (outward +)", color="C9")
     bot.set_ylabel("[kN]")
-    bot.set_xlabel("crank angle [deg] (0 = cylinder 1 firing TDC)")
+    bot.set_xlabel("crank angle [deg] (throw 1 from top)")
     for ax in (top, mid, bot):
         _angle_ticks(ax, ds, label_tdc=ax is top)
         ax.legend(fontsize=8, loc="upper right")
@@ -144,7 +144,7 @@ def torque_plot(ds):
     )
     mean = float(ds["mean_torque"])
     ax.axhline(mean, color="C3", lw=1.2, label=f"mean {mean:.1f} N m")
-    ax.set_xlabel("crank angle [deg] (0 = cylinder 1 firing TDC)")
+    ax.set_xlabel("crank angle [deg] (throw 1 from top)")
     ax.set_ylabel("torque [N m] (direction of rotation +)")
     _angle_ticks(ax, ds)
     ax.legend(fontsize=8, ncol=3, loc="upper right")

@@ -290,7 +290,7 @@ def opposed_analysis(engine, speeds, n: int = 720) -> xr.Dataset:
                 np.degrees(theta),
                 {
                     "units": "deg",
-                    "long_name": "crank angle of throw 1 from +y, 0 = cylinder 1 firing TDC",
+                    "long_name": "crank angle of throw 1 from +y, 0 = cylinder 1 firing TDC (inner piston upright)",
                 },
             ),
             "cylinder": (

@@ -101,7 +101,7 @@ def torsion_analysis(
         Crank speeds [rad/s].
     cylinder_torque : array (speed, cylinder, N) or (cylinder, N)
         Torque of each cylinder on the crankshaft over one cycle [N m] vs the common crank angle
-        (θ = 0 at cylinder 1's firing TDC), gas + reciprocating inertia.
+        (θ = 0: throw 1 at top), gas + reciprocating inertia.
     crank_angle : array (N,)
         Crank angle of the samples [rad], uniform over one cycle.
     firing_angles : array (cylinder,)
@@ -405,7 +405,10 @@ def harmonic_torsion_analysis(
         "crank_angle": (
             "crank_angle",
             np.degrees(theta),
-            {"units": "deg", "long_name": "crank angle, 0 = cylinder 1 firing TDC"},
+            {
+                "units": "deg",
+                "long_name": "crank angle of throw 1 from top (0 = cylinder 1 firing TDC when upright)",
+            },
         ),
         "peak_order": (
             "peak_order",

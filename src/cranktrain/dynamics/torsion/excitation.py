@@ -1,7 +1,7 @@
 """Order harmonics of the cylinder torques and their phasing by firing angle.
 
 Convention: a torque is :math:`T(\\theta) = \\Re \\sum_q T_q e^{i q \\theta}` with θ the crank
-angle [rad] from cylinder 1's firing TDC and q the engine order (revolutions⁻¹; multiples of
+angle [rad] of throw 1 from top (:mod:`cranktrain.spec.engine`) and q the engine order (revolutions⁻¹; multiples of
 0.5 in a four-stroke).  The order-0 coefficient is the mean torque.  A cylinder firing φ_c
 later than cylinder 1 has :math:`T_c(\\theta) = T_1(\\theta - \\varphi_c)`, hence
 :math:`T_{c,q} = T_{1,q}\\,e^{-i q \\varphi_c}`.
@@ -158,7 +158,7 @@ def phase_by_firing(harmonics, orders, firing_angles) -> np.ndarray:
         Order coefficients of cylinder 1's torque [N m].
     orders : array (orders,)
     firing_angles : array (cylinder,)
-        Crank angle of each cylinder's firing TDC after cylinder 1's [rad] (cylinder 1: 0).
+        Crank angle of each cylinder's firing TDC [rad] (``Cylinder.firing_angle``).
 
     Returns
     -------

@@ -5,7 +5,7 @@ The crank train turns with the prescribed rigid rotation
 .. math:: \\Omega(t) = \\Omega_0 + \\dot\\Omega\\, t, \\qquad
           \\theta(t) = \\Omega_0 t + \\tfrac12 \\dot\\Omega\\, t^2
 
-(θ = 0, cylinder 1's firing TDC, at t = 0) and the vibratory angles x relative to it obey
+(θ = 0, throw 1 at top, at t = 0) and the vibratory angles x relative to it obey
 
 .. math:: M\\ddot x + C_t \\dot x + K_t x = \\Re \\sum_{q>0} F_q(\\Omega(t))\\, e^{i q \\theta(t)}
 
@@ -276,7 +276,7 @@ def run_up(
                 theta[: sol.t.size],
                 {
                     "units": "rad",
-                    "long_name": "rigid crank angle from cylinder 1 firing TDC at t = 0",
+                    "long_name": "rigid crank angle of throw 1 from top, 0 at t = 0",
                 },
             ),
             "twist": (

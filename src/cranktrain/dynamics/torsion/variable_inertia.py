@@ -105,7 +105,7 @@ def engine_inertia_fluctuation(
     Returns
     -------
     dict node -> (orders p (P,), G_p (P,) complex), phased on the common crank angle θ
-    (θ = 0 at cylinder 1's firing TDC); each piston contributes
+    (θ = 0: throw 1 at top); each piston contributes
     :math:`m_{rec}\\,(ds/d\\theta)^2` at its local angle θ − ψ − γ (throw and axis angles).
     """
     from cranktrain.core.forces import unit_motion
