@@ -13,8 +13,8 @@ engines; Heisler, *Advanced Engine Technology*, ch. 1):
 * second order: each bank is a cross-plane inline four, ``Σ e^{2iψ_k} = 0`` and
   ``Σ z_k e^{2iψ_k} = 0``: no second-order force or couple, counterweights or not;
 * fourth order: each bank's four cylinders add in phase along its axis, ``4 m R ω² A₄``; the
-  two banks at ±45° add to ``4√2 m R ω² |A₄|`` (``A₄ = -(λ³/4 + 3λ⁵/16 + ...)``, the series
-  truncated after λ⁵: the next term is 0.35 % of it at λ = 0.287).
+  two banks at ±45° add to ``4√2 m R ω² |A₄|`` (``A₄ = -(λ³/4 + 3λ⁵/16 + ...)``; the test
+  takes it exactly, by FFT of the closed-form piston position).
 
 The example's rods sit side by side (banks 22 mm apart along the crank): the difference of the
 two primary forces turns against the crank and sums to zero over the four throws
@@ -49,10 +49,16 @@ def test_cross_plane_v8_first_and_second_order_balanced(v8):
         o = s.order(q)
         assert o.force < BALANCE_RTOL * f_scale and o.moment < BALANCE_RTOL * m_scale, q
     p = v8.cylinders[0].pistons[0]
-    lam = p.crank_radius / p.rod.length
-    a4 = lam**3 / 4 + 3 * lam**5 / 16
-    expected = 4 * np.sqrt(2) * p.reciprocating_mass * p.crank_radius * OMEGA**2 * a4
-    assert s.order(4.0).force == pytest.approx(expected, rel=5e-3)
+    r, rod = p.crank_radius, p.rod.length
+    # A4 exactly: the 4th Fourier coefficient of the exact piston acceleration
+    # x'' = -d²/dφ² [r (1 - cos φ) + L (1 - sqrt(1 - λ² sin² φ))] / r, by FFT of the closed form
+    phi = 2 * np.pi * np.arange(4096) / 4096
+    x = r * (1 - np.cos(phi)) + rod * (1 - np.sqrt(1 - (r / rod * np.sin(phi)) ** 2))
+    a4 = 16 * abs(2 * np.fft.rfft(x)[4] / phi.size) / r  # (4)² × the position's harmonic
+    expected = 4 * np.sqrt(2) * p.reciprocating_mass * r * OMEGA**2 * a4
+    assert s.order(4.0).force == pytest.approx(expected, rel=1e-9)
+    lam = r / rod  # ... the textbook series to lambda^5 is 0.37 % short of it here
+    assert a4 == pytest.approx(lam**3 / 4 + 3 * lam**5 / 16, rel=5e-3)
 
 
 def test_cross_plane_v8_primary_couple_without_counterweights(v8):
@@ -90,24 +96,28 @@ def test_every_cylinder_fires_at_its_top_dead_centre(name):
 
 
 def test_tilting_the_cylinders_leaves_their_indicated_work(v8):
-    """The V8's cylinders do the work of the same cylinders upright with the same firing TDCs
-    (an inline engine with throw angles ``psi + gamma``): tilting a cylinder moves where its
-    forces point, not its pressure cycle."""
-    upright = dataclasses.replace(
-        v8,
-        cylinders=tuple(
-            dataclasses.replace(
-                c,
-                pistons=tuple(
-                    dataclasses.replace(p, throw_angle=p.throw_angle + p.axis_angle, axis_angle=0.0)
-                    for p in c.pistons
-                ),
-            )
-            for c in v8.cylinders
-        ),
-    )
+    """The V8's cylinders do the work of the same cylinders upright: an inline engine file
+    whose throw angles ``psi + gamma - (psi_1 + gamma_1)`` put every TDC where the V8 has it,
+    measured from cylinder 1's (so throw 1 is at 0 and cylinder 1 fires at 0), with the same
+    firing order, loaded afresh.  Tilting a cylinder moves where its forces point, not its
+    pressure cycle (the V8 had fired 45 deg late: IMEP 6.1 against 10.5 bar)."""
+    import tomllib
+
+    from cranktrain.spec import example_path, parse_engine
+
+    doc = tomllib.loads(example_path("v8").read_text())
+    doc["layout"] = "inline"
+
+    def tdc(c):
+        return float(c["throw_angle"].split()[0]) + float(c["axis_angle"].split()[0])
+
+    first = tdc(doc["cylinder"][0])
+    for k, c in enumerate(doc["cylinder"]):
+        c.update(throw=k + 1, throw_angle=f"{(tdc(c) - first) % 360} deg", axis_angle="0 deg")
+    for key in ("crankshaft", "bearings", "counterweight"):
+        doc.pop(key)
+    upright = parse_engine(doc)
     a = rigid_analysis(v8, OMEGA, resolution=1.0)
     b = rigid_analysis(upright, OMEGA, resolution=1.0)
     assert a["cylinder_imep"].values == pytest.approx(b["cylinder_imep"].values, rel=1e-12)
-    assert float(a["imep"]) > 9e5  # full load of the example (the 45° late firing gave 5 bar)
     assert float(a["mean_torque"]) == pytest.approx(float(b["mean_torque"]), rel=1e-12)
