@@ -60,6 +60,11 @@ SI_UNITS: dict[str, str] = {
 
 #: Kinds whose unit must name an angle (pint takes the radian as dimensionless).
 ANGULAR_KINDS = ("speed", "angular_acceleration")
+#: Examples of units for each of :data:`ANGULAR_KINDS`, for error messages.
+_ANGULAR_UNITS = {
+    "speed": "rpm, rad/s, deg/s or rps",
+    "angular_acceleration": "rpm/s, rad/s^2 or deg/s^2",
+}
 
 #: Largest magnitude accepted, of the number as written and of its SI value: no quantity of a
 #: crank train comes near it (a Young's modulus is 2e11 Pa, a rigid bearing 1e10 N/m), and
@@ -118,6 +123,7 @@ COMMON_UNITS: dict[str, tuple[str, float]] = {
     "N m s/rad": ("N*m*s/rad", 1.0),
     "N s/m": ("N*s/m", 1.0),
     "Pa s": ("Pa*s", 1.0),
+    "mPa s": ("Pa*s", 1e-3),
     "J": ("J", 1.0),
     "kJ": ("J", 1e3),
     "Hz": ("Hz", 1.0),
@@ -258,7 +264,7 @@ def _factor(unit: str, kind: str) -> float:
         if kind in ANGULAR_KINDS and q.to_root_units()._units.get("radian") != 1:
             # radians are dimensionless to pint: "63 Hz" would pass as 63 rad/s, not 63 rev/s
             raise _UnitError(
-                f"{{text}} has no angle in its unit: give {_a(kind)} in rpm, rad/s, deg/s or rps "
+                f"{{text}} has no angle in its unit: give {_a(kind)} in {_ANGULAR_UNITS[kind]} "
                 "(a frequency in Hz or 1/s is ambiguous: revolutions or radians per second)"
             )
         return float(q.to(SI_UNITS[kind]).magnitude)

@@ -18,7 +18,7 @@ def test_each_speed_once_with_the_ends_and_rated(name, fidelity):
     op = e.operating
     for step in (None, f.durability_step):
         s = sweep_speeds(e, f, step)
-        # the v8's 1500 rpm + 5 x 1000 rpm differs from its 6500 rpm end by round-off: it was
-        # swept twice
+        # the v8's 1000 rpm + 100 x 50 rpm (standard) differs from its 6000 rpm end by
+        # round-off: it was swept twice
         assert np.all(np.diff(s) > 1e-6 * s[1:]), s * 30 / np.pi
         assert op.speed_min in s and op.speed_max in s and op.rated_speed in s

@@ -195,9 +195,11 @@ def parse_rate(text: str) -> float:
     from cranktrain.units import parse_quantity
 
     try:
-        rate = float(text) * (2 * math.pi / 60)  # as the unit parser converts rpm/s
+        float(text)
     except ValueError:
         rate = parse_quantity(text, "angular_acceleration", "--rate")
+    else:  # a bare number is in rpm/s: the unit parser's factor and magnitude limits
+        rate = parse_quantity(f"{text.strip()} rpm/s", "angular_acceleration", "--rate")
     if not (math.isfinite(rate) and rate > 0):
         raise EngineSpecError(f"--rate: {text!r} must be a positive, finite speed change")
     return rate

@@ -131,10 +131,13 @@ def balance_shaft_loads(engine: Engine, theta, reference_position: float | None 
     return _resultant(loads, z_ref, theta.size)
 
 
-def block_loads(engine: Engine, theta, reference_position: float, include_shafts: bool = True):
-    """Free force and moment on the block at unit crank speed (:func:`free_inertia_loads`),
-    with the balance shafts' (:func:`balance_shaft_loads`) added when `include_shafts`."""
-    force, moment = free_inertia_loads(engine, theta, reference_position)
+def block_loads(
+    engine: Engine, theta, reference_position: float, include_shafts: bool = True, motions=None
+):
+    """Free force and moment on the block at unit crank speed (:func:`free_inertia_loads`, with
+    its `motions`), with the balance shafts' (:func:`balance_shaft_loads`) added when
+    `include_shafts`."""
+    force, moment = free_inertia_loads(engine, theta, reference_position, motions)
     if include_shafts and engine.balance_shafts:
         s_force, s_moment = balance_shaft_loads(engine, theta, reference_position)
         force, moment = force + s_force, moment + s_moment

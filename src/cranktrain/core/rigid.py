@@ -18,7 +18,7 @@ import numpy as np
 import xarray as xr
 
 from cranktrain.core.balance import (
-    balance_shaft_loads,
+    block_loads,
     default_reference_position,
     free_inertia_loads,
     load_order_amplitudes,
@@ -393,9 +393,8 @@ def rigid_analysis(
     w2 = omega[:, None] ** 2
     orders, f_amp, m_amp = load_order_amplitudes(unit_force, unit_moment, cycle)
     if engine.balance_shafts:  # they load the block only: main bearings do not see them
-        shaft_force, shaft_moment = balance_shaft_loads(engine, theta, z_ref)
         _, rf_amp, rm_amp = load_order_amplitudes(
-            unit_force + shaft_force, unit_moment + shaft_moment, cycle
+            *block_loads(engine, theta, z_ref, motions=motions), cycle
         )
     _, roll = order_spectrum(-torque, cycle, axis=-1)
     keep = orders <= max_order + 1e-9

@@ -66,8 +66,8 @@ def sweep_speeds(engine: Engine, fidelity: Fidelity, step: float | None = None) 
     op = engine.operating
     grid = op.speed_grid(step or fidelity.sweep_step)
     ends = np.array([op.speed_max, op.rated_speed])
-    # a grid point that is an end or the rated speed but for round-off (1500 rpm + 5 x 1000 rpm
-    # is not 6500 rpm in rad/s) would be swept twice
+    # a grid point that is an end or the rated speed but for round-off (1000 rpm + 100 x 50 rpm
+    # is not 6000 rpm in rad/s: the v8 at standard fidelity) would be swept twice
     grid = grid[~np.isclose(grid[:, None], ends[None, :], rtol=1e-9, atol=0.0).any(axis=1)]
     return np.unique(np.concatenate([grid, ends]))
 

@@ -24,8 +24,8 @@ the instantaneous speed in their gyroscopic, centrifugal and bearing terms; the 
 pistons stay exact kinematic slaves (their inertia torque follows from the crankpin
 acceleration, which contains ``alpha``).
 
-The coordinates ``(q_free, theta)`` are integrated with the same generalized-α scheme as the
-constant-speed solver (:mod:`.time_domain`); the iteration matrix is a central-difference
+The coordinates ``(q_free, theta)`` are integrated with the same generalized-α stepper as the
+constant-speed solver (:mod:`.generalized_alpha`); the iteration matrix is a central-difference
 Jacobian of the residual, evaluated in one vectorised call (all perturbed states at once).
 
 Hand-written for the same reason as :mod:`.time_domain`: no library integrates this residual.
