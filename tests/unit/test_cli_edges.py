@@ -174,7 +174,7 @@ def test_engine_name_cannot_lead_out_of_the_cache(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     engine = load_engine("three-cylinder")
     for name in ("../../escaped", "/etc/passwd", "..", "a/../../b", "\\..\\x", ".hidden"):
-        path = reduced_body_cache(replace(engine, name=name), 12.0)
+        path = reduced_body_cache(replace(engine, name=name), 12.0, 24)
         assert path.parent == Path(CACHE)
         assert path.resolve().parent == (tmp_path / CACHE).resolve()
         assert not path.name.startswith(".")

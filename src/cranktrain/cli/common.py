@@ -9,6 +9,7 @@ import re
 from pathlib import Path
 
 from cranktrain.errors import EngineSpecError
+from cranktrain.spec.crankshaft_reduction import MAX_MODES
 from cranktrain.spec.plausibility import LIMITS, MAX_SPEEDS
 from cranktrain.units import parse_quantity
 
@@ -42,9 +43,21 @@ def add_speed_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-#: Most modes a command computes (``--modes``): the crankshaft's modes above the first few dozen
-#: do not change any result, and each costs a Lanczos vector of the whole mesh.
-MAX_MODES = 500
+def add_modes_argument(p, *, minimum: int = 1, extra: str = "", short: bool = False) -> None:
+    """``--modes N`` with one meaning everywhere: the modes of the free-free modal analysis
+    (rigid-body modes included) and the fixed-interface modes of the reduction; default the
+    engine file's ``[crankshaft.reduction] modes``, else the ``--fidelity`` preset's, else
+    24 (:func:`cranktrain.flex.crankshaft_fe.mode_count`); `short` adds ``-n``."""
+    p.add_argument(
+        *(("-n",) if short else ()),
+        "--modes",
+        type=bounded(int, minimum, MAX_MODES),
+        default=None,
+        metavar="N",
+        help="number of modes: of the modal analysis (rigid-body modes included) and "
+        "fixed-interface modes of the reduction (default: [crankshaft.reduction] modes, else "
+        f"the --fidelity preset's, else 24){extra}",
+    )
 
 
 def bounded(

@@ -5,7 +5,13 @@ from __future__ import annotations
 
 import itertools
 
-from cranktrain.cli.common import MAX_MODES, add_engine_argument, add_quiet_argument, bounded
+from cranktrain.cli.common import (
+    MAX_MODES,
+    add_engine_argument,
+    add_modes_argument,
+    add_quiet_argument,
+    bounded,
+)
 from cranktrain.cli.mesh import add_mesh_options
 
 
@@ -45,14 +51,7 @@ def register(sub):
         metavar="LENGTH",
         help="global element size of the fillet study (default: [crankshaft.mesh].size)",
     )
-    p.add_argument(
-        "-n",
-        "--modes",
-        type=bounded(int, 7, MAX_MODES),
-        default=30,
-        metavar="N",
-        help="modes per mesh including the six rigid-body modes (default 30)",
-    )
+    add_modes_argument(p, minimum=7, short=True)
     p.add_argument(
         "-o",
         "--output",
@@ -78,9 +77,10 @@ def run(args) -> int:
         return run_fillets(args)
     import numpy as np
 
-    from cranktrain.cli.mesh import crankshaft_material, engine_mesh, parse_length, speaker
+    from cranktrain.cli.mesh import engine_mesh, parse_length, speaker
     from cranktrain.errors import EngineSpecError
     from cranktrain.flex.convergence import convergence_study
+    from cranktrain.flex.crankshaft_fe import fe_material, mode_count
     from cranktrain.progress import progress
     from cranktrain.results import write_dataset
     from cranktrain.spec import load_engine
@@ -92,14 +92,14 @@ def run(args) -> int:
     if any(b >= a for a, b in itertools.pairwise(sizes)):
         raise EngineSpecError("--sizes: mesh sizes must decrease (coarse to fine)")
     engine = load_engine(args.engine)
-    E, nu, rho = crankshaft_material(engine)
+    E, nu, rho = fe_material(engine)
     ds = convergence_study(
         lambda h: engine_mesh(engine, args, size=h),
         sizes,
         E,
         nu,
         rho,
-        n_modes=args.modes,
+        n_modes=mode_count(args.modes, engine),
         progress=lambda it: progress(it, desc="meshes", total=len(sizes), quiet=args.quiet),
     )
     ds.attrs["engine"] = engine.name

@@ -4,7 +4,12 @@ torque and dynamic stress over crank angle, and optional PNG plots."""
 
 from __future__ import annotations
 
-from cranktrain.cli.common import add_engine_argument, add_quiet_argument, bounded
+from cranktrain.cli.common import (
+    add_engine_argument,
+    add_modes_argument,
+    add_quiet_argument,
+    bounded,
+)
 
 #: Stiffness factor of ``--rigid-crankshaft``: the limit in which the flexible model's bearing
 #: and pin forces equal the rigid crank train to < 0.1 % (tests/validation/test_dynamics_limits.py)
@@ -186,6 +191,7 @@ def register(sub):
         help="write PNG plots (bearing polar diagrams, crankpin forces, orbits, twist, stress) "
         "into DIR",
     )
+    add_modes_argument(p, minimum=0, extra="; without --rbody")
     add_quiet_argument(p)
     p.set_defaults(func=run)
     return p
@@ -206,11 +212,12 @@ def mesh_size_mm(text: str, field: str) -> float:
     return size * 1e3
 
 
-def reduced_body_cache(engine, mesh_size: float):
-    """The cache file of the reduced crankshaft of `engine` meshed at `mesh_size` [mm]: in
-    :data:`CACHE`, named after the engine (the user's string, made safe as a file name: a name
-    such as ``"../../x"`` cannot lead out of the folder), its file's hash and a tag of the
-    resolved reduction options with the load-path model version."""
+def reduced_body_cache(engine, mesh_size: float, n_modes: int):
+    """The cache file of the reduced crankshaft of `engine` meshed at `mesh_size` [mm] with
+    `n_modes` fixed-interface modes: in :data:`CACHE`, named after the engine (the user's
+    string, made safe as a file name: a name such as ``"../../x"`` cannot lead out of the
+    folder), its file's hash and a tag of the resolved reduction options with the load-path
+    model version."""
     import hashlib
     from pathlib import Path
 
@@ -218,7 +225,10 @@ def reduced_body_cache(engine, mesh_size: float):
 
     options = engine.crankshaft.reduction
     tag = hashlib.sha256(f"{options!r}|bearing-load-1".encode()).hexdigest()[:8]
-    name = f"{safe_name(engine.name)}-{engine.source_hash[:16]}-{mesh_size:g}mm-{tag}.rbody.h5"
+    name = (
+        f"{safe_name(engine.name)}-{engine.source_hash[:16]}-{mesh_size:g}mm-{n_modes}m-{tag}"
+        ".rbody.h5"
+    )
     return Path(CACHE) / name
 
 
@@ -233,32 +243,34 @@ def _reduced_body(args, engine, say):
             f"{engine.name}: the engine file has no [crankshaft] section to build the reduced body from; "
             "give --rbody FILE (see `cranktrain reduce`)"
         )
-    cache = reduced_body_cache(engine, args.mesh_size)
+    from cranktrain.flex.crankshaft_fe import (
+        fe_material,
+        fe_matrices,
+        mode_count,
+        reduced_crankshaft,
+    )
+
+    elastic = fe_material(engine)
+    n_modes = mode_count(args.modes, engine)
+    cache = reduced_body_cache(engine, args.mesh_size, n_modes)
     if cache.exists():
         say(f"reduced body from cache {cache}")
         return read_reduced_body(cache)
-    from cranktrain.flex.assembly import assemble
-    from cranktrain.flex.footprint import check_fe_memory
     from cranktrain.flex.reduction.body import ModalDamping
-    from cranktrain.flex.reduction.crankshaft_body import reduce_crankshaft
-    from cranktrain.flex.reduction.crankshaft_interfaces import crankshaft_interfaces
     from cranktrain.geometry.crankshaft import mesh_crankshaft
 
-    mat = engine.materials["crankshaft"]
     options = engine.crankshaft.reduction
     say("meshing and reducing the crankshaft (cached for the next run) ...")
     mesh = mesh_crankshaft(engine.crankshaft, size=args.mesh_size * 1e-3, field="--mesh-size")
-    check_fe_memory(mesh.n_nodes, mesh.n_cells, what=f"the crankshaft mesh of {args.mesh_size} mm")
-    K, M = assemble(mesh, mat.youngs_modulus, mat.poisson_ratio, mat.density)
-    interfaces = crankshaft_interfaces(mesh, options.spider_map, engine.crankshaft)
-    body = reduce_crankshaft(
+    body = reduced_crankshaft(
         mesh,
-        K,
-        M,
-        interfaces,
-        mat,
+        engine.crankshaft,
+        engine.materials["crankshaft"],
         options,
-        n_modes=24,
+        matrices=lambda: fe_matrices(
+            mesh, *elastic, what=f"the crankshaft mesh of {args.mesh_size:g} mm"
+        ),
+        n_modes=n_modes,
         damping=ModalDamping(ratio=options.damping),
         provenance={"engine": engine.name, "engine_sha256": engine.source_hash},
     )

@@ -113,7 +113,9 @@ def parse_length(text: str | None, field: str) -> float | None:
 
 
 def engine_mesh(engine, args, size: float | None = None, say=None):
-    """The mesh of `engine`: ``--mesh`` if given, else the meshed ``[crankshaft]`` section."""
+    """The mesh of `engine`: ``--mesh`` if given, else the meshed ``[crankshaft]`` section
+    (the mesh stage, :func:`~cranktrain.geometry.crankshaft.mesh_crankshaft`, with the
+    command line's mesh options over the engine file's ``[crankshaft.mesh]``)."""
     from cranktrain.errors import EngineSpecError
 
     if getattr(args, "mesh", None):
@@ -134,28 +136,16 @@ def engine_mesh(engine, args, size: float | None = None, say=None):
     option = "--sizes" if size is not None else "--size"  # convergence gives its own sizes
     if size is None:
         size = parse_length(getattr(args, "size", None), "--size")
-    given = [o for o, v in ((option, size), ("--fillet-size-factor", args.fillet_size_factor)) if v]
-    return mesh_crankshaft(
+    factor = getattr(args, "fillet_size_factor", None)  # subcommands without the option:
+    given = [o for o, v in ((option, size), ("--fillet-size-factor", factor)) if v]
+    return mesh_crankshaft(  # the engine file's mesh options
         geometry,
         size=size,
-        fillet_size_factor=args.fillet_size_factor,
-        curved=False if args.straight else None,
-        refine_fillets=not args.no_fillet_refinement,
+        fillet_size_factor=factor,
+        curved=False if getattr(args, "straight", False) else None,
+        refine_fillets=not getattr(args, "no_fillet_refinement", False),
         field="/".join(given) or "crankshaft.mesh",
     )
-
-
-def crankshaft_material(engine):
-    """(E [Pa], ν, ρ [kg/m³]) of ``[materials.crankshaft]``."""
-    from cranktrain.errors import EngineSpecError
-
-    mat = engine.materials.get("crankshaft")
-    if mat is None or mat.youngs_modulus is None or mat.poisson_ratio is None:
-        raise EngineSpecError(
-            "materials.crankshaft: density, youngs_modulus and poisson_ratio are needed "
-            "for the finite-element model"
-        )
-    return mat.youngs_modulus, mat.poisson_ratio, mat.density
 
 
 def speaker(quiet: bool):
@@ -196,6 +186,7 @@ def run(args) -> int:
     import time
 
     from cranktrain.cli.common import output_file
+    from cranktrain.flex.crankshaft_fe import fe_material
     from cranktrain.geometry.mesh import quality, write_mesh
     from cranktrain.spec import load_engine
 
@@ -207,9 +198,7 @@ def run(args) -> int:
     t_mesh = time.perf_counter() - t0
     write_mesh(mesh, args.output)
     q = quality(mesh)
-    _, _, rho = (
-        crankshaft_material(engine) if engine.materials.get("crankshaft") else (0, 0, 7850.0)
-    )
+    _, _, rho = fe_material(engine) if engine.materials.get("crankshaft") else (0, 0, 7850.0)
     mass, cg, _ = mesh.mass_properties(rho)
     print(f"{args.output}: {mesh.n_nodes} nodes, {mesh.n_cells} tet10 cells ({t_mesh:.1f} s)")
     print(

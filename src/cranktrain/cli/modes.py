@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from cranktrain.cli.common import MAX_MODES, add_engine_argument, add_quiet_argument, bounded
+from cranktrain.cli.common import add_engine_argument, add_modes_argument, add_quiet_argument
 from cranktrain.cli.mesh import add_mesh_options
 
 
@@ -19,14 +19,7 @@ def register(sub):
         ),
     )
     add_engine_argument(p)
-    p.add_argument(
-        "-n",
-        "--modes",
-        type=bounded(int, 1, MAX_MODES),
-        default=30,
-        metavar="N",
-        help="number of modes including rigid-body modes (default 30)",
-    )
+    add_modes_argument(p, short=True)
     p.add_argument(
         "-o",
         "--output",
@@ -73,8 +66,9 @@ def run(args) -> int:
     import time
 
     from cranktrain.cli.common import output_file, output_folder
-    from cranktrain.cli.mesh import crankshaft_material, engine_mesh, speaker
+    from cranktrain.cli.mesh import engine_mesh, speaker
     from cranktrain.errors import EngineSpecError
+    from cranktrain.flex.crankshaft_fe import fe_material, fe_matrices, mode_count
     from cranktrain.flex.modal import Support, modal_analysis, modes_dataset
     from cranktrain.results import write_dataset
     from cranktrain.spec import load_engine
@@ -87,7 +81,8 @@ def run(args) -> int:
     if args.plot:
         output_folder(args.plot, "--plot")
     engine = load_engine(args.engine)
-    E, nu, rho = crankshaft_material(engine)
+    material = fe_material(engine)
+    n_modes = mode_count(args.modes, engine)
     t0 = time.perf_counter()
     mesh = engine_mesh(engine, args, say=say)
     say(
@@ -110,10 +105,15 @@ def run(args) -> int:
             Support(j, args.support, k if args.support == "radial" else 0.0) for j in journals
         ]
     t0 = time.perf_counter()
-    modes = modal_analysis(mesh, E, nu, rho, args.modes, supports=supports, method=args.solver)
+    # a modal analysis alone factorises in single precision when it must (--solver auto)
+    matrices = fe_matrices(mesh, *material, precision="single")
+    t_assembly = time.perf_counter() - t0
+    modes = modal_analysis(
+        mesh, *material, n_modes, supports=supports, method=args.solver, matrices=matrices
+    )
     say(
         f"modes: {modes.n_modes} in {time.perf_counter() - t0:.1f} s "
-        f"(assembly {modes.timings['assembly']:.1f} s, solve {modes.timings['solve']:.1f} s, {modes.solver})"
+        f"(assembly {t_assembly:.1f} s, solve {modes.timings['solve']:.1f} s, {modes.solver})"
     )
     csv = str(args.output).lower().endswith(".csv")  # a CSV holds the table, not the shapes
     ds = modes_dataset(modes, mesh, include_shapes=not (args.no_shapes or csv))

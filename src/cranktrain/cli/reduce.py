@@ -11,7 +11,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from cranktrain.cli.common import MAX_MODES, add_engine_argument, add_quiet_argument, bounded
+from cranktrain.cli.common import (
+    add_engine_argument,
+    add_modes_argument,
+    add_quiet_argument,
+    bounded,
+)
 from cranktrain.cli.mesh import add_node_set_options, check_node_set_options, parse_length
 
 #: File names ``--export-dmig`` accepts (Nastran bulk-data includes).
@@ -51,12 +56,8 @@ def register(sub):
         help="global element size when meshing the engine's crankshaft, with units ('16 mm'; a "
         "bare number is metres, as in `cranktrain mesh`; default: [crankshaft.mesh].size)",
     )
-    p.add_argument(
-        "--modes",
-        type=bounded(int, 0, MAX_MODES),
-        default=None,
-        metavar="N",
-        help="number of fixed-interface normal modes (default 24 unless --cutoff is given)",
+    add_modes_argument(
+        p, minimum=0, extra="; with --cutoff and no --modes: every mode below the cutoff"
     )
     p.add_argument(
         "--cutoff",
@@ -142,16 +143,16 @@ def run(args) -> int:
 
     from cranktrain import __version__
     from cranktrain.cli.common import output_file
+    from cranktrain.cli.mesh import engine_mesh
     from cranktrain.errors import EngineSpecError
-    from cranktrain.flex.assembly import assemble
-    from cranktrain.flex.footprint import check_fe_memory
-    from cranktrain.flex.reduction.body import ModalDamping
-    from cranktrain.flex.reduction.crankshaft_body import reduce_crankshaft
-    from cranktrain.flex.reduction.crankshaft_interfaces import (
-        bearing_load_options,
-        crankshaft_interfaces,
-        parse_spider,
+    from cranktrain.flex.crankshaft_fe import (
+        fe_material,
+        fe_matrices,
+        mode_count,
+        reduced_crankshaft,
     )
+    from cranktrain.flex.reduction.body import ModalDamping
+    from cranktrain.flex.reduction.crankshaft_interfaces import parse_spider
     from cranktrain.flex.reduction.rbody_file import write_reduced_body
     from cranktrain.spec import load_engine
     from cranktrain.spec.crankshaft_reduction import CrankshaftReductionOptions
@@ -174,35 +175,20 @@ def run(args) -> int:
         raise EngineSpecError(f"--cutoff must be a positive frequency in Hz, got {args.cutoff}")
     if args.damping is not None and not 0 <= args.damping < 1:
         raise EngineSpecError(f"--damping must be a ratio in [0, 1), got {args.damping}")
-    n_modes = args.modes if args.modes is not None or args.cutoff is not None else 24
     spider = parse_spider(args.spider) if args.spider is not None else None
-    size = parse_length(args.size, "--size")
+    parse_length(args.size, "--size")  # a bad length: refused before loading anything
     check_node_set_options(args)
 
     t0 = time.perf_counter()
     engine = load_engine(args.engine)
-    material = engine.materials.get("crankshaft") if engine.materials else None
-    if material is None or material.youngs_modulus is None or material.poisson_ratio is None:
-        raise EngineSpecError(
-            "materials.crankshaft: youngs_modulus and poisson_ratio are needed for the reduction"
-        )
+    elastic = fe_material(engine)
+    material = engine.materials["crankshaft"]
+    n_modes = (
+        None if args.cutoff is not None and args.modes is None else mode_count(args.modes, engine)
+    )
     geometry = engine.crankshaft
-    if args.mesh:
-        from cranktrain.cli.mesh import apply_node_set_options
-        from cranktrain.geometry.mesh import read_mesh
-
-        mesh = apply_node_set_options(read_mesh(args.mesh, scale=args.mesh_scale), args)
-        source = str(args.mesh)
-    else:
-        if geometry is None:
-            raise EngineSpecError(
-                f"{engine.name}: the engine file has no [crankshaft] section; add one or give --mesh FILE"
-            )
-        from cranktrain.geometry.crankshaft import mesh_crankshaft
-
-        say("meshing the crankshaft ...")
-        mesh = mesh_crankshaft(geometry, size=size, field="--size")
-        source = "mesh_crankshaft"
+    mesh = engine_mesh(engine, args, say=say)  # --size was checked above, before any work
+    source = str(args.mesh) if args.mesh else "mesh_crankshaft"
     say(
         f"mesh: {mesh.n_nodes} nodes, {mesh.n_cells} tet10 cells ({time.perf_counter() - t0:.1f} s)"
     )
@@ -211,14 +197,12 @@ def run(args) -> int:
         options = dataclasses.replace(options, load=args.load)
     if spider is None:  # the engine file's [crankshaft.reduction] spider, else the default
         spider = options.spider_map
-    interfaces = crankshaft_interfaces(mesh, spider, geometry if not args.mesh else None)
-    bearing_load_options(interfaces, options)  # a load path the spiders cannot carry: refused now
-    say(
-        "interfaces: " + ", ".join(f"{i.name} ({len(i.nodes)} nodes, {i.kind})" for i in interfaces)
-    )
-    check_fe_memory(mesh.n_nodes, mesh.n_cells, what="the crankshaft mesh")
-    K, M = assemble(mesh, material.youngs_modulus, material.poisson_ratio, material.density)
-    say(f"assembled {K.shape[0]} DOF ({time.perf_counter() - t0:.1f} s)")
+
+    def matrices():
+        K, M = fe_matrices(mesh, *elastic)
+        say(f"assembled {K.shape[0]} DOF ({time.perf_counter() - t0:.1f} s)")
+        return K, M
+
     ratio = args.damping
     if ratio is None and not args.rayleigh and geometry is not None:
         ratio = geometry.reduction.damping  # the engine file's [crankshaft.reduction] damping
@@ -226,13 +210,14 @@ def run(args) -> int:
     if ratio or args.rayleigh:
         alpha, beta = args.rayleigh or (0.0, 0.0)
         damping = ModalDamping(ratio=ratio, mass_factor=alpha, stiffness_factor=beta)
-    body = reduce_crankshaft(
+    body = reduced_crankshaft(
         mesh,
-        K,
-        M,
-        interfaces,
+        geometry if not args.mesh else None,
         material,
         options,
+        matrices=matrices,
+        spider=spider,
+        say=say,
         n_modes=n_modes,
         cutoff=args.cutoff,
         orthonormalise=args.craig_chang,
@@ -250,7 +235,7 @@ def run(args) -> int:
     path = write_reduced_body(body, args.output, compression=args.compression)
     elastic = body.frequencies[6:12]
     say(
-        f"reduced to {body.n_coordinates} coordinates ({6 * len(interfaces)} interface DOF + "
+        f"reduced to {body.n_coordinates} coordinates ({6 * len(body.interfaces)} interface DOF + "
         f"{len(body.fixed_interface_frequencies)} modes) in {time.perf_counter() - t0:.1f} s"
     )
     say("first free-free frequencies [Hz]: " + ", ".join(f"{f:.1f}" for f in elastic))

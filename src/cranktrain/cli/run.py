@@ -7,6 +7,7 @@ import time
 
 from cranktrain.cli.common import (
     add_engine_argument,
+    add_modes_argument,
     add_quiet_argument,
     add_speed_arguments,
     output_folder,
@@ -44,6 +45,7 @@ def register(sub):
         help="resolution preset: crank-angle step, mesh size, modes, harmonics, speed step (default: draft)",
     )
     add_speed_arguments(p)
+    add_modes_argument(p, extra="; the draft, standard and fine presets: 12, 30, 40")
     p.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -149,6 +151,7 @@ def run(args) -> int:
             out,
             fidelity=args.fidelity,
             speeds=speeds,
+            modes=args.modes,
             scheduler=args.scheduler,
             quiet=args.quiet,
             lock=False,

@@ -433,14 +433,14 @@ def modal_analysis(
     """
     import time
 
-    from cranktrain.flex.assembly import assemble
-    from cranktrain.flex.footprint import check_fe_memory
-
     timings = {}
     t0 = time.perf_counter()
     if matrices is None:
-        check_fe_memory(mesh.n_nodes, mesh.n_cells, precision="single")
-        K, M = assemble(mesh, youngs_modulus, poisson_ratio, density)
+        from cranktrain.flex.crankshaft_fe import fe_matrices
+
+        K, M = fe_matrices(
+            mesh, youngs_modulus, poisson_ratio, density, precision="single", what="the mesh"
+        )
     else:
         K, M = matrices
     timings["assembly"] = time.perf_counter() - t0

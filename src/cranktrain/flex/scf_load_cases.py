@@ -158,8 +158,6 @@ def solve_load_cases(
     geometry: CrankshaftGeometry,
     youngs_modulus: float,
     poisson_ratio: float,
-    *,
-    stiffness=None,
 ) -> BayLoadCases:
     """Solve the guidance's unit load cases on the mesh of one bay (module docstring).
 
@@ -172,8 +170,6 @@ def solve_load_cases(
         The bay's geometry (throw angles and pin positions).
     youngs_modulus, poisson_ratio : float
         Isotropic material [Pa], [-].
-    stiffness : sparse matrix, optional
-        The assembled stiffness (default: assembled here).
 
     Returns
     -------
@@ -182,14 +178,13 @@ def solve_load_cases(
     """
     import scipy.sparse as sp
 
-    from cranktrain.flex.assembly import assemble
-    from cranktrain.flex.footprint import check_fe_memory
+    from cranktrain.flex.crankshaft_fe import fe_matrices
     from cranktrain.flex.reduction.interfaces import Interface, spider_system
     from cranktrain.flex.solvers import factorize
     from cranktrain.flex.stress import nodal_stress
 
-    check_fe_memory(mesh.n_nodes, mesh.n_cells, what="the one-bay mesh")
-    K = assemble(mesh, youngs_modulus, poisson_ratio, 1.0)[0] if stiffness is None else stiffness
+    # the mass is not used: any density
+    K = fe_matrices(mesh, youngs_modulus, poisson_ratio, 1.0, what="the one-bay mesh")[0]
     front, rear = end_faces(mesh)
     z = mesh.nodes[:, 2]
     ends = np.array([[0.0, 0.0, z.min()], [0.0, 0.0, z.max()]])

@@ -13,6 +13,9 @@ RBE2-like or averaging RBE3-like) of each interface.
     spider = "average"          # every interface; or per kind / per interface:
     # spider = { default = "average", flange = "rigid" }
     damping = 0.02              # modal damping ratio of the elastic modes
+    modes = 24                  # modes of the modal analysis and fixed-interface modes of
+                                # the reduction (default: the --fidelity preset's, else 24;
+                                # --modes on the command line wins)
 
 With ``load = "bearing-pressure"`` the journals and crankpins need averaging spiders (they
 carry the interface motion, the pressure carries the load); ``spider = "rigid"`` there asks
@@ -58,6 +61,9 @@ DEFAULT_DAMPING = 0.02
 #: How journal and crankpin forces enter the crankshaft: a bearing pressure on the surface
 #: (:mod:`cranktrain.flex.reduction.bearing_load`) or the interface spiders alone.
 LOAD_PATHS = ("bearing-pressure", "spider")
+#: Most modes an engine file or ``--modes`` asks for: the crankshaft's modes above the first
+#: few dozen do not change any result, and each costs a Lanczos vector of the whole mesh.
+MAX_MODES = 500
 #: Default spider kind of every interface.
 DEFAULT_SPIDER = "average"
 
@@ -79,6 +85,9 @@ class CrankshaftReductionOptions:
     ``load``: :data:`LOAD_PATHS`; ``bearing_arc`` [rad], ``bearing_profile`` and
     ``bearing_harmonics`` shape the bearing pressure
     (:mod:`cranktrain.flex.reduction.bearing_load`).
+
+    ``modes``: number of modes (None: the fidelity preset's or the default; the precedence is
+    :func:`cranktrain.flex.crankshaft_fe.mode_count`).
     """
 
     spider: tuple[tuple[str, str], ...] = (("default", DEFAULT_SPIDER),)
@@ -87,6 +96,7 @@ class CrankshaftReductionOptions:
     bearing_arc: float = math.radians(120.0)
     bearing_profile: str = "parabolic"
     bearing_harmonics: int = 8
+    modes: int | None = None
 
     @property
     def spider_map(self) -> dict[str, str]:
@@ -110,6 +120,7 @@ def parse_reduction(t: Table) -> CrankshaftReductionOptions:
     harmonics = t.integer("bearing_harmonics", 8, minimum=1)
     if harmonics > 32:
         raise EngineSpecError(f"{t.field('bearing_harmonics')}: {harmonics} is more than 32")
+    modes = t.integer("modes", None, minimum=1, maximum=MAX_MODES)
     t.done()
     field = t.field("spider")
     items = {"default": raw} if isinstance(raw, str) else raw
@@ -154,4 +165,5 @@ def parse_reduction(t: Table) -> CrankshaftReductionOptions:
         bearing_arc=arc,
         bearing_profile=profile,
         bearing_harmonics=harmonics,
+        modes=modes,
     )

@@ -19,7 +19,7 @@ import platform
 import shutil
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -158,11 +158,9 @@ def crankshaft_inputs(engine: Engine) -> dict[str, str]:
     anything else (a rod length, a pressure) reuses them: ``mesh`` the crankshaft geometry and
     mesh options, ``modes`` its material, ``reduce`` both and the reduction options (the
     stages' own settings and upstream keys are added by :func:`_cached`)."""
-    import dataclasses
-
     shaft = engine.crankshaft
     material = engine.materials.get("crankshaft")
-    geometry = repr(dataclasses.replace(shaft, reduction=None))
+    geometry = repr(replace(shaft, reduction=None))
     return {
         "mesh": input_key(crankshaft=geometry),
         "modes": input_key(material=repr(material)),
@@ -312,17 +310,11 @@ def stage_m53(ctx: RunContext) -> None:
 
 def stage_crankshaft(ctx: RunContext) -> None:
     """Mesh, free-free modes and Craig-Bampton reduction of the ``[crankshaft]`` section."""
+    from cranktrain.flex.crankshaft_fe import fe_material, fe_matrices, has_fe_material
+
     e = ctx.engine
-    mat = e.materials.get("crankshaft")
-    if (
-        e.crankshaft is None
-        or mat is None
-        or mat.youngs_modulus is None
-        or mat.poisson_ratio is None
-    ):
+    if e.crankshaft is None or not has_fe_material(e):
         return
-    from cranktrain.flex.assembly import assemble
-    from cranktrain.flex.footprint import check_fe_memory
     from cranktrain.geometry.crankshaft import mesh_crankshaft
     from cranktrain.geometry.mesh import read_mesh, write_mesh
 
@@ -345,16 +337,13 @@ def stage_crankshaft(ctx: RunContext) -> None:
     )
     ctx.objects["mesh"] = mesh
 
-    material = (mat.youngs_modulus, mat.poisson_ratio, mat.density)
+    material = fe_material(e)
 
     @functools.cache  # shared by modes and reduce
     def matrices():
         # the reduction needs a double-precision factor: refuse a mesh too fine for this
         # machine now, not in an out-of-memory kill later
-        check_fe_memory(
-            mesh.n_nodes, mesh.n_cells, what=f"the crankshaft mesh of --fidelity {fid.name}"
-        )
-        return assemble(mesh, *material)
+        return fe_matrices(mesh, *material, what=f"the crankshaft mesh of --fidelity {fid.name}")
 
     from cranktrain.flex.reduction.craig_bampton import rigid_motions
     from cranktrain.flex.shifted_stiffness import factor_shifted
@@ -390,25 +379,22 @@ def _crankshaft_stages(ctx: RunContext, mesh, material, matrices, shifted, relea
     from cranktrain.flex.modal import modal_analysis, modes_dataset, modes_from_dataset
 
     e, fid = ctx.engine, ctx.fidelity
+    n_modes = fid.n_modes
     ds = _stage(
         ctx,
         "modes",
         lambda: modes_dataset(
-            modal_analysis(mesh, *material, fid.n_modes, matrices=matrices(), shifted=shifted()),
+            modal_analysis(mesh, *material, n_modes, matrices=matrices(), shifted=shifted()),
             mesh,
         ),
         depends=("mesh",),
         inputs=crankshaft_inputs(e)["modes"],
-        n_modes=fid.n_modes,
+        n_modes=n_modes,
     )
     ctx.objects["modes"] = modes_from_dataset(ds)
 
+    from cranktrain.flex.crankshaft_fe import reduced_crankshaft
     from cranktrain.flex.reduction.craig_bampton import ModalDamping
-    from cranktrain.flex.reduction.crankshaft_body import reduce_crankshaft
-    from cranktrain.flex.reduction.crankshaft_interfaces import (
-        bearing_load_options,
-        crankshaft_interfaces,
-    )
     from cranktrain.flex.reduction.rbody_file import read_reduced_body, write_reduced_body
 
     # the engine file's [crankshaft.reduction]: load path (bearing pressure on averaging
@@ -416,25 +402,20 @@ def _crankshaft_stages(ctx: RunContext, mesh, material, matrices, shifted, relea
     # a resonance with whatever amplitude the speed grid happens to give;
     # docs/reduced-body.md)
     options = e.crankshaft.reduction
-    interfaces = crankshaft_interfaces(mesh, options.spider_map, e.crankshaft)
-    bearing_load_options(interfaces, options)  # a load path the spiders cannot carry: now
     # recovery arrays in single precision: half the file and the workers' memory, 6e-8 rounding
     # of the recovered stress
     precision = "single"
-    shared = all(i.kind == "average" for i in interfaces)
-    if not shared:  # a rigid spider: the reduction factorises its own matrix
-        release()
 
     def reduce():
-        K, M = matrices()
-        return reduce_crankshaft(
+        return reduced_crankshaft(
             mesh,
-            K,
-            M,
-            interfaces,
+            e.crankshaft,
             e.materials["crankshaft"],
             options,
-            n_modes=fid.n_modes,
+            matrices=matrices,
+            shared_factor=shifted,
+            release=release,
+            n_modes=n_modes,
             damping=ModalDamping(ratio=options.damping) if options.damping else None,
             provenance={
                 "engine": e.name,
@@ -443,7 +424,6 @@ def _crankshaft_stages(ctx: RunContext, mesh, material, matrices, shifted, relea
                 "fidelity": fid.name,
             },
             precision=precision,
-            shifted=shifted() if shared else None,
         )
 
     ctx.objects["reduced_body"] = _cached(
@@ -456,7 +436,7 @@ def _crankshaft_stages(ctx: RunContext, mesh, material, matrices, shifted, relea
         out_name="crankshaft.rbody.h5",
         depends=("mesh",),
         inputs=crankshaft_inputs(e)["reduce"],
-        n_modes=fid.n_modes,
+        n_modes=n_modes,
         spider=sorted(options.spider_map.items()),
         damping=options.damping,
         precision=precision,
@@ -711,6 +691,7 @@ def run_pipeline(
     *,
     fidelity: str = "draft",
     speeds=None,
+    modes: int | None = None,
     scheduler: str | None = None,
     quiet: bool = False,
     lock: bool = True,
@@ -726,6 +707,9 @@ def run_pipeline(
     fidelity : {"draft", "standard", "fine"}
     speeds : array_like, optional
         Sweep speeds [rad/s]; default: the engine's operating range (see :func:`sweep_speeds`).
+    modes : int, optional
+        Number of modes (``--modes``) over the engine file's and the fidelity's
+        (:func:`~cranktrain.flex.crankshaft_fe.mode_count`).
     scheduler : str, optional
         Address of a Dask scheduler for the sweeps; default: a local cluster.
     lock : bool
@@ -741,15 +725,18 @@ def run_pipeline(
                 out_dir,
                 fidelity=fidelity,
                 speeds=speeds,
+                modes=modes,
                 scheduler=scheduler,
                 quiet=quiet,
                 lock=False,
             )
     from cranktrain.errors import CranktrainError
+    from cranktrain.flex.crankshaft_fe import mode_count
 
     if fidelity not in FIDELITIES:
         raise CranktrainError(f"--fidelity: {fidelity!r} is not one of {', '.join(FIDELITIES)}")
-    fid = FIDELITIES[fidelity]
+    # the fidelity preset with the engine file's and the command line's settings over it
+    fid = replace(FIDELITIES[fidelity], n_modes=mode_count(modes, engine, FIDELITIES[fidelity]))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     store.remove_stale_parts(out, older_than=time.time())

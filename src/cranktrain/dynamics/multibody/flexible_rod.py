@@ -478,7 +478,7 @@ def reduce_rod_mesh(
     Returns the :class:`~cranktrain.flex.reduction.body.ReducedBody`; build the multibody
     rod with :func:`rod_from_reduced`.
     """
-    from cranktrain.flex.assembly import assemble
+    from cranktrain.flex.crankshaft_fe import fe_matrices
     from cranktrain.flex.reduction.body import reduce_body
     from cranktrain.flex.reduction.craig_bampton import ModalDamping
     from cranktrain.flex.reduction.interfaces import Interface
@@ -486,7 +486,7 @@ def reduce_rod_mesh(
     for nm in (big_end, small_end):
         if nm not in mesh.node_sets:
             raise SolverError(f"rod mesh has no node set {nm!r} (the {nm.replace('_', '-')} bore)")
-    K, M = assemble(mesh, youngs_modulus, poisson_ratio, density)
+    K, M = fe_matrices(mesh, youngs_modulus, poisson_ratio, density, what="the rod mesh")
     itfs = [
         Interface(
             nm,
