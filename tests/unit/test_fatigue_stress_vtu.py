@@ -16,8 +16,8 @@ import xarray as xr
 
 from cranktrain.results import write_dataset
 from cranktrain.spec import load_engine
+from cranktrain.study.durability_stage import STRESS_SNAPSHOTS, rated_dynamics
 from cranktrain.study.fidelity import FIDELITIES
-from cranktrain.study.pipeline import STRESS_SNAPSHOTS, _rated_dynamics
 
 
 @pytest.fixture(scope="module")
@@ -35,8 +35,13 @@ def rated(tmp_path_factory):
     rb = dataclasses.replace(rb, node_sets={**rb.node_sets, "fillet_pin_1": fillet})
     folder = tmp_path_factory.mktemp("rated")
     rbody = write_reduced_body(rb, folder / "small.rbody.h5")
-    ctx = SimpleNamespace(engine=load_engine("three-cylinder"), fidelity=FIDELITIES["draft"])
-    ds = _rated_dynamics(ctx, str(rbody))
+    fid = FIDELITIES["draft"]
+    ds = rated_dynamics(
+        load_engine("three-cylinder"),
+        str(rbody),
+        harmonics=fid.harmonics,
+        resolution=fid.resolution,
+    )
     # the pipeline caches the stage as NetCDF and the CLI works from what it reads back
     write_dataset(ds, folder / "dynamics.nc")
     return xr.load_dataset(folder / "dynamics.nc", engine="h5netcdf"), mesh

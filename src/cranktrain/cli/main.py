@@ -33,6 +33,7 @@ SUBCOMMANDS = [
     "reduce",
     "torsion",
     "dynamics",
+    "durability",
     "m53",
     "scf",
     "sn_fit",

@@ -474,30 +474,26 @@ def stage_fillet_convergence(ctx: RunContext) -> None:
 
 def stage_durability(ctx: RunContext) -> None:
     """Flexible dynamics at rated speed, then the durability sweep: steady state, fillet stresses
-    and fatigue safety factor at every speed, on Dask (per-speed files: resumable)."""
+    and fatigue safety factor at every speed, on Dask (per-speed files: resumable;
+    :mod:`cranktrain.study.durability_stage`)."""
     if "reduced_body" not in ctx.objects:
         return
     from cranktrain.durability.engine_fatigue import fatigue_settings
-    from cranktrain.durability.verdict import critical_speed_index, sweep_verdict
-    from cranktrain.study.durability_sweep import speed_durability
-    from cranktrain.study.parallel import dask_client
-    from cranktrain.study.sweep import run_sweep, speed_file, trusted
+    from cranktrain.study.durability_stage import (
+        STRESS_SNAPSHOTS,
+        durability_sweep,
+        rated_dynamics,
+        sweep_folder,
+    )
 
     e, fid = ctx.engine, ctx.fidelity
     fatigue = fatigue_settings(e)  # a bad [durability] input fails here, before the sweep
     n_angles = round(e.cycle_angle / fid.resolution)
     rbody = str(ctx.store.path("reduce", ctx.keys["reduce"], "rbody.h5"))
-    task = functools.partial(
-        speed_durability,
-        engine_path=e.source_path,
-        rbody_path=rbody,
-        harmonics=fid.harmonics,
-        n_angles=n_angles,
-    )
     _stage(
         ctx,
         "dynamics",
-        lambda: _rated_dynamics(ctx, rbody),
+        lambda: rated_dynamics(e, rbody, harmonics=fid.harmonics, resolution=fid.resolution),
         depends=("reduce",),
         harmonics=fid.harmonics,
         n_angles=n_angles,
@@ -506,172 +502,33 @@ def stage_durability(ctx: RunContext) -> None:
     speeds = (
         sweep_speeds(e, fid, fid.durability_step) if ctx.speeds_given is None else ctx.speeds_given
     )
-    folder = ctx.store.root / (
-        "durability-"
-        + input_key(
-            engine=e.inputs_hash,
-            upstream=ctx.keys["reduce"],
-            harmonics=fid.harmonics,
-            n_angles=n_angles,
-            fatigue=fatigue.key(),
-        )
+    folder = sweep_folder(
+        ctx.store.root,
+        e,
+        ctx.keys["reduce"],
+        harmonics=fid.harmonics,
+        n_angles=n_angles,
+        fatigue=fatigue,
     )
     t0 = time.perf_counter()
-    todo = sum(not trusted(speed_file(folder, "sweep", s)) for s in speeds)  # damaged: redone
-    if todo:
-        stage_started(ctx, "durability")
-    sweep = functools.partial(
-        run_sweep, task, speeds, folder, quiet=ctx.quiet, desc="durability sweep", unit="speeds"
-    )
-    if todo > 1:
-        with dask_client(ctx.scheduler) as client:
-            ds = sweep(client=client)
-    else:
-        ds = sweep()
-    ds = ds.assign_coords(
-        speed_rpm=(
-            "speed",
-            ds["speed"].values * 30 / math.pi,
-            {"units": "rpm", "long_name": "crank speed"},
-        )
-    )
-    _warn_undamped_resonances(ds)
-    ds.attrs.update(_safety_factor_error(ctx, ds, critical_speed_index(ds)))
-    verdict = sweep_verdict(ds, e.criteria.min_safety_factor)
-    ds.attrs.update(
-        engine=e.name,
-        **fatigue.attrs(),  # S-N curve, factors, survival, cycles, correction, stress measure
-        min_safety_factor_required=e.criteria.min_safety_factor or float("nan"),
-        min_safety_factor=verdict.safety_factor,
-        min_safety_factor_error=verdict.error,
-        verdict=verdict.state,
+    ds, cached = durability_sweep(
+        e,
+        rbody,
+        speeds,
+        folder,
+        harmonics=fid.harmonics,
+        n_angles=n_angles,
+        node_sets=ctx.objects["mesh"].node_sets,
+        fillet_convergence=ctx.results.get("fillet_convergence"),
+        scheduler=ctx.scheduler,
+        quiet=ctx.quiet,
+        started=lambda: stage_started(ctx, "durability"),
+        fatigue=fatigue,
     )
     out = ctx.out_dir / "durability.nc"
     write_dataset(ds, out)
     ctx.results["durability"] = ds
-    stage_done(ctx, "durability", t0, todo == 0, out)
-
-
-def _safety_factor_error(ctx: RunContext, ds: xr.Dataset, k: int) -> dict:
-    """The discretisation-error estimate of the minimum safety factor (speed `k` of the sweep
-    `ds`): the safety factor times the relative error of its fillet kind's stress from the
-    fillet convergence stage; NaN without that stage (the verdict is then NOT CONVERGED)."""
-    from cranktrain.durability.fillet_error import fillet_kind, safety_factor_levels
-
-    conv = ctx.results.get("fillet_convergence")
-    kind = fillet_kind(int(ds["critical_node"][k]), ctx.objects["mesh"].node_sets)
-    sf = float(ds["min_safety_factor"][k])
-    relative, levels = math.nan, {}
-    if conv is not None and kind is not None:
-        relative = float(conv.attrs[f"relative_error_{kind}"])
-        levels = {f"min_{n}": v for n, v in safety_factor_levels(conv, kind, sf).items()}
-        levels["fillet_size_factors"] = [float(f) for f in conv["fillet_size_factor"].values]
-    return {
-        "critical_fillet": kind or "unknown",
-        "fillet_stress_relative_error": relative,
-        "min_safety_factor_error": sf * relative,
-        **levels,
-    }
-
-
-def _warn_undamped_resonances(ds: xr.Dataset) -> None:
-    """One :class:`~cranktrain.durability.resonance.ResonanceWarning` for the speeds whose
-    response an undamped mode dominates (the workers' own warnings stay in the workers)."""
-    if "resonant" not in ds:
-        return
-    bad = ds["resonant"].values.astype(bool) & (ds["resonance_damping_ratio"].values < 1e-6)
-    if bad.any():
-        import warnings
-
-        from cranktrain.durability.resonance import ResonanceWarning
-
-        rpm = ", ".join(f"{r:.0f}" for r in ds["speed_rpm"].values[bad])
-        warnings.warn(
-            f"durability sweep: undamped resonance at {rpm} rpm; the safety factors there are "
-            "set by the speed grid, not by the engine; give [crankshaft.reduction] damping",
-            ResonanceWarning,
-            stacklevel=2,
-        )
-
-
-def _rated_dynamics(ctx: RunContext, rbody: str) -> xr.Dataset:
-    """Steady-state flexible crank train at rated speed with the hot-spot stress history."""
-    from cranktrain.dynamics.multibody.engine_model import crank_train_model
-    from cranktrain.dynamics.multibody.outputs import dynamics_dataset
-    from cranktrain.dynamics.multibody.steady_state import periodic_steady_state
-    from cranktrain.dynamics.multibody.stress_recovery import bearing_weights, stress_dataset
-    from cranktrain.study.durability_sweep import _body
-
-    e = ctx.engine
-    body, _ = _body(rbody)
-    w = e.operating.rated_speed
-    model = crank_train_model(
-        e, body, w, drive="flywheel" if "flywheel" in body.reference_names else "flange"
-    )
-    ss = periodic_steady_state(model, cycle_angle=e.cycle_angle, harmonics=ctx.fidelity.harmonics)
-    n = round(e.cycle_angle / ctx.fidelity.resolution)
-    t = (e.cycle_angle / w) * np.arange(n) / n
-    q, qd, qdd = ss.sample(t)
-    ds = dynamics_dataset(model, t, q, qd, qdd, method="steady", extra={"harmonics": ss.harmonics})
-    angle = ds["crank_angle"]
-    ds = ds.assign_coords(
-        crank_angle=(
-            "crank_angle",
-            np.mod(angle.values, math.degrees(e.cycle_angle)),
-            angle.attrs,  # units and meaning unchanged by the wrap into one cycle
-        )
-    )
-    weights = bearing_weights(model, t, q, qd, qdd)
-    st = stress_dataset(body, q, ds["crank_angle"].values, weights=weights)
-    ds = ds.merge(st[["hot_spot_stress", "hot_spot_von_mises"]]).assign_attrs(
-        hot_spot_node=st.attrs["hot_spot_node"]
-    )
-    return ds.merge(_stress_field(body, q, weights, st))
-
-
-#: Crank angles, besides the hot spot's, at which the pipeline keeps the stress field of every
-#: stress node (for ``OUT/stress.vtu``): this many, evenly spread over the engine cycle.
-STRESS_SNAPSHOTS = 4
-
-
-def _stress_field(body, q: np.ndarray, weights: np.ndarray | None, st: xr.Dataset) -> xr.Dataset:
-    """Stress tensors (float32) at every stress node at the hot-spot crank angle (the angle of
-    the hot spot's largest von Mises stress, first snapshot) and at :data:`STRESS_SNAPSHOTS`
-    evenly spread angles, and the cycle maximum of von Mises at every stress node."""
-    from cranktrain.dynamics.multibody.stress_recovery import stress_history
-
-    n = st.sizes["crank_angle"]
-    hot = int(np.argmax(st["hot_spot_von_mises"].values))
-    even = [int(i) for i in np.arange(STRESS_SNAPSHOTS) * n // STRESS_SNAPSHOTS if i != hot]
-    idx = np.array([hot, *even])
-    tensor = stress_history(body, q[idx], weights=None if weights is None else weights[idx]).astype(
-        np.float32
-    )  # (stress_node, 6, snapshot)
-    return xr.Dataset(
-        {
-            "stress_field": (
-                ("stress_node", "component", "snapshot"),
-                tensor,
-                {
-                    "units": "Pa",
-                    "long_name": "stress tensor at every stress node (Voigt, crank-fixed axes)",
-                },
-            ),
-            "von_mises_max": (
-                ("stress_node",),
-                st["von_mises"].values.max(axis=1),
-                {"units": "Pa", "long_name": "largest von Mises stress over the cycle"},
-            ),
-        },
-        coords={
-            "stress_node": st["stress_node"],  # with its units and meaning
-            "snapshot_angle": (
-                "snapshot",
-                st["crank_angle"].values[idx],
-                {"units": "deg", "long_name": "crank angle of the snapshot (first: hot spot)"},
-            ),
-        },
-    )
+    stage_done(ctx, "durability", t0, cached, out)
 
 
 STAGES: list[tuple[str, Callable[[RunContext], None]]] = [
