@@ -15,9 +15,8 @@ from cranktrain.cli.common import (
     add_engine_argument,
     add_modes_argument,
     add_quiet_argument,
-    bounded,
 )
-from cranktrain.cli.mesh import add_node_set_options, check_node_set_options, parse_length
+from cranktrain.cli.mesh import add_mesh_options, check_node_set_options, parse_length
 
 #: File names ``--export-dmig`` accepts (Nastran bulk-data includes).
 DMIG_SUFFIXES = (".bdf", ".dat", ".nas", ".inc")
@@ -36,26 +35,7 @@ def register(sub):
         ),
     )
     add_engine_argument(p)
-    p.add_argument(
-        "--mesh",
-        metavar="FILE",
-        help="tet10/tet4 mesh file (gmsh .msh, Abaqus .inp, Nastran .bdf, .vtu) with node sets "
-        "journal_<j>, pin_<k>, flange, nose; coordinates in metres unless --mesh-scale",
-    )
-    p.add_argument(
-        "--mesh-scale",
-        type=bounded(float, 0.0, above=True),
-        default=1.0,
-        metavar="FACTOR",
-        help="factor from mesh-file coordinates to metres, e.g. 0.001 for mm (default 1)",
-    )
-    add_node_set_options(p)
-    p.add_argument(
-        "--size",
-        metavar="LENGTH",
-        help="global element size when meshing the engine's crankshaft, with units ('16 mm'; a "
-        "bare number is metres, as in `cranktrain mesh`; default: [crankshaft.mesh].size)",
-    )
+    add_mesh_options(p)  # --mesh FILE (node sets journal_<j>, pin_<k>, flange, nose) or meshing
     add_modes_argument(
         p, minimum=0, extra="; with --cutoff and no --modes: every mode below the cutoff"
     )
