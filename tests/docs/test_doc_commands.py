@@ -166,15 +166,6 @@ def _quiet(cmd: Command) -> bool:
     return sub is not None and any("-q" in a.option_strings for a in sub._actions)
 
 
-def _folder(doc: str, tmp_path_factory, folders: dict) -> Path:
-    key = SHARED.get(doc, doc)
-    if key not in folders:
-        folder = tmp_path_factory.mktemp(Path(key).stem)
-        (folder / "src").symlink_to(ROOT / "src")  # docs name the bundled files by repo path
-        folders[key] = folder
-    return folders[key]
-
-
 def _fast_commands(doc: str) -> list[Command]:
     """The doc's cheap commands, less those reading what an expensive one writes."""
     slow_outputs: set[str] = set()
@@ -203,8 +194,10 @@ def test_doc_fast_commands_run(doc, tmp_path, capsys):
         _run(cmd, tmp_path, capsys)
 
 
-@pytest.mark.slow  # every command of every doc; the default suite runs the cheap ones above
-def test_doc_all_commands_run(tmp_path_factory, capsys):
-    folders: dict = {}
-    for cmd in ALL:
-        _run(cmd, _folder(cmd.doc, tmp_path_factory, folders), capsys)
+@pytest.mark.slow  # every command of a doc; the default suite runs the cheap ones above
+@pytest.mark.parametrize("doc", DOCS)
+def test_doc_all_commands_run(doc, tmp_path, capsys):
+    (tmp_path / "src").symlink_to(ROOT / "src")
+    before = doc_commands(SHARED[doc]) if doc in SHARED else []  # the files this doc reads
+    for cmd in before + doc_commands(doc):
+        _run(cmd, tmp_path, capsys)

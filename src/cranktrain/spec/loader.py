@@ -21,52 +21,30 @@ from types import MappingProxyType
 
 from cranktrain.errors import EngineSpecError
 from cranktrain.spec.balance_shaft import parse_balance_shafts
+from cranktrain.spec.cylinders import check_defaults_used, check_throws, parse_cylinder
 from cranktrain.spec.engine import (
     CYCLES,
     LAYOUTS,
     Counterweight,
     Criteria,
-    CsvTrace,
-    Cylinder,
     Engine,
-    GaussianModel,
     Material,
     Operating,
-    OperatingPoint,
-    Piston,
-    Rod,
-    WiebeModel,
 )
-from cranktrain.spec.plausibility import LIMITS, MAX_SPEEDS, bounds
+from cranktrain.spec.firing_order import (
+    assign_firing_angles,
+    check_firing_order,
+    order_of_angles,
+    parse_firing_order,
+)
+from cranktrain.spec.plausibility import MAX_SPEEDS, bounds
+from cranktrain.spec.pressure_sources import check_absolute_pressure, parse_pressure
 from cranktrain.spec.reader import Table
-from cranktrain.units import parse_quantity
 
 #: Optional sections and the spec module that parses each.
 SECTIONS = ("crankshaft", "torsion", "design", "durability", "dynamics")
 #: Sections that name files relative to the engine file (their parser takes ``base_dir``).
 _FILE_SECTIONS = ("durability",)
-
-_PISTON_KEYS = (
-    "crank_radius",
-    "stroke",
-    "rod_length",
-    "pin_offset",
-    "axis_angle",
-    "throw",
-    "throw_angle",
-    "piston_mass",
-    "pin_mass",
-    "ring_mass",
-    "rod_mass",
-    "rod_cg",
-    "rod_inertia",
-    "rod_small_end_mass",
-    "rod_big_end_mass",
-    "rotating_mass",
-    "name",
-    "linkage",
-)
-_CYLINDER_KEYS = ("bore", "compression_ratio", "position", "firing_angle")
 
 
 def example_names() -> list[str]:
@@ -177,16 +155,16 @@ def parse_engine(data: dict, base_dir: Path | str = ".") -> Engine:
 
     cylinders = []
     for i, ct in enumerate(cyl_tables):
-        cylinders.append(_parse_cylinder(ct, defaults, i, pitch or 0.0, layout))
-    _check_defaults_used(defaults, cyl_tables, layout)
-    _check_throws(cylinders, layout)
+        cylinders.append(parse_cylinder(ct, defaults, i, pitch or 0.0, layout))
+    check_defaults_used(defaults, cyl_tables, layout)
+    check_throws(cylinders, layout)
 
-    firing_order = _parse_firing_order(top, len(cylinders))
+    firing_order = parse_firing_order(top, len(cylinders))
     cycle_angle = 4 * math.pi if cycle == "four-stroke" else 2 * math.pi
-    cylinders = _assign_firing_angles(cylinders, firing_order, cycle_angle, cyl_tables)
+    cylinders = assign_firing_angles(cylinders, firing_order, cycle_angle, cyl_tables)
     if not top.has("firing_order"):  # explicit firing angles give the order
-        firing_order = _order_of_angles(cylinders, cycle_angle)
-    _check_firing_order(cylinders, firing_order, cycle_angle)
+        firing_order = order_of_angles(cylinders, cycle_angle)
+    check_firing_order(cylinders, firing_order, cycle_angle)
 
     counterweights = tuple(_parse_counterweight(t) for t in top.tables("counterweight", []))
     bearings = top.quantities("main_bearing_positions", "length", None, **bounds("position"))
@@ -219,7 +197,7 @@ def parse_engine(data: dict, base_dir: Path | str = ".") -> Engine:
     crank_inertia = top.quantity("crankshaft_inertia", "inertia", 0.0, **bounds("inertia"))
 
     operating = _parse_operating(top.table("operating", {}))
-    pressure, pressure_fields = _parse_pressure(
+    pressure, pressure_fields = parse_pressure(
         top.table("pressure"), Path(base_dir), operating, cycle_angle
     )
     materials = _parse_materials(top.table("materials", {}))
@@ -246,7 +224,7 @@ def parse_engine(data: dict, base_dir: Path | str = ".") -> Engine:
         description=description,
         balance_shafts=balance_shafts,
     )
-    _check_absolute_pressure(engine, pressure_fields)
+    check_absolute_pressure(engine, pressure_fields)
     sections = {}
     for sname, table in section_tables.items():
         try:
@@ -284,279 +262,7 @@ def _durability_criteria(criteria: Criteria, durability, given: dict) -> Criteri
     return replace(criteria, **moved)
 
 
-# ---------------------------------------------------------------------------- cylinders
-class _Merged(Table):
-    """A cylinder/piston table that falls back to ``[defaults]`` for missing keys."""
-
-    def __init__(self, own: Table, defaults: Table, keys: tuple[str, ...]) -> None:
-        merged = {k: v for k, v in defaults.data.items() if k in keys}
-        merged.update(own.data)
-        super().__init__(merged, own.path)
-        self.own = own
-
-    def done(self, extra_known=()) -> None:
-        """Only the cylinder's own keys are checked here; ``[defaults]`` is checked once."""
-        self.own._used |= self._used | set(extra_known)
-        self.own.done()
-
-
-def _parse_cylinder(ct: Table, defaults: Table, i: int, pitch: float, layout: str) -> Cylinder:
-    index = i + 1
-    cyl = _Merged(ct, defaults, _CYLINDER_KEYS + _PISTON_KEYS)
-    bore = cyl.quantity("bore", "length", positive=True, **bounds("bore"))
-    cr = cyl.number("compression_ratio", **bounds("compression_ratio"))
-    if cr <= 1.0:
-        raise EngineSpecError(
-            f"{cyl.field('compression_ratio')}: must be greater than 1, got {cr:g}"
-        )
-    position = cyl.quantity("position", "length", i * pitch, **bounds("position"))
-    firing = cyl.quantity("firing_angle", "angle", None, minimum=-4 * math.pi, maximum=4 * math.pi)
-    if layout == "opposed-piston":
-        piston_tables = ct.tables("piston")
-        if len(piston_tables) != 2:
-            raise EngineSpecError(
-                f"{ct.field('piston')}: an opposed-piston cylinder needs exactly two [[cylinder.piston]] tables"
-            )
-        merged = [_Merged(pt, defaults, _PISTON_KEYS) for pt in piston_tables]
-        pistons = tuple(
-            _parse_piston(m, index, default_axis=math.pi * j, default_name=n, default_linkage=k)
-            for j, (m, n, k) in enumerate(
-                zip(merged, ("inner", "outer"), ("push", "pull"), strict=True)
-            )
-        )
-        for m in merged:
-            m.done()
-        cyl.done(extra_known=set(_PISTON_KEYS) | {"piston"})
-    else:
-        pistons = (_parse_piston(cyl, index, default_axis=0.0, default_name="piston"),)
-        cyl.done()
-    c = Cylinder(
-        index=index,
-        bore=bore,
-        compression_ratio=cr,
-        position=position,
-        firing_angle=firing if firing is not None else math.nan,
-        pistons=pistons,
-    )
-    return c
-
-
-def _parse_piston(
-    t: Table, cyl_index: int, default_axis: float, default_name: str, default_linkage: str = "push"
-) -> Piston:
-    name = t.string("name", default_name)
-    linkage = t.string("linkage", default_linkage, choices=("push", "pull"))
-    own = t.own if isinstance(t, _Merged) else t
-    if (own.has("crank_radius") and own.has("stroke")) or (
-        not own.has("crank_radius")
-        and not own.has("stroke")
-        and t.has("crank_radius")
-        and t.has("stroke")
-    ):
-        raise EngineSpecError(f"{t.field('stroke')}: give crank_radius or stroke, not both")
-    use_stroke = own.has("stroke") or (not own.has("crank_radius") and t.has("stroke"))
-    if use_stroke:
-        lo, hi = LIMITS["crank_radius"]
-        radius = t.quantity("stroke", "length", positive=True, minimum=2 * lo, maximum=2 * hi) / 2
-    else:
-        radius = t.quantity("crank_radius", "length", positive=True, **bounds("crank_radius"))
-    t._used.update({"stroke", "crank_radius"})
-    rod_length = t.quantity("rod_length", "length", positive=True, **bounds("rod_length"))
-    offset = t.quantity("pin_offset", "length", 0.0)
-    if rod_length <= radius:
-        raise EngineSpecError(
-            f"{t.field('rod_length')}: {rod_length:g} m is not longer than crank_radius {radius:g} m"
-        )
-    if radius + abs(offset) >= rod_length:
-        raise EngineSpecError(
-            f"{t.field('pin_offset')}: {offset:g} m is too large: the mechanism cannot pass its dead "
-            f"centres unless crank_radius + |pin_offset| < rod_length ({radius:g} + {abs(offset):g} >= {rod_length:g} m)"
-        )
-    axis = t.quantity("axis_angle", "angle", default_axis)
-    throw = t.integer("throw", cyl_index, minimum=1)
-    throw_angle = t.quantity("throw_angle", "angle")
-    piston_mass = t.quantity("piston_mass", "mass", positive=True, **bounds("mass"))
-    pin_mass = t.quantity("pin_mass", "mass", 0.0, **bounds("mass"))
-    ring_mass = t.quantity("ring_mass", "mass", 0.0, **bounds("mass"))
-    rotating = t.quantity("rotating_mass", "mass", 0.0, **bounds("mass"))
-    rod = _parse_rod(t, rod_length)
-    return Piston(
-        crank_radius=radius,
-        rod=rod,
-        throw=throw,
-        throw_angle=throw_angle,
-        axis_angle=axis,
-        pin_offset=offset,
-        piston_mass=piston_mass,
-        pin_mass=pin_mass,
-        ring_mass=ring_mass,
-        rotating_mass=rotating,
-        name=name,
-        linkage=linkage,
-    )
-
-
-def _parse_rod(t: Table, length: float) -> Rod:
-    if t.has("rod_small_end_mass") or t.has("rod_big_end_mass"):
-        small = t.quantity("rod_small_end_mass", "mass", positive=True, **bounds("mass"))
-        big = t.quantity("rod_big_end_mass", "mass", positive=True, **bounds("mass"))
-        mass = small + big
-        cg = length * small / mass
-        if t.has("rod_mass") or t.has("rod_cg"):
-            raise EngineSpecError(
-                f"{t.field('rod_mass')}: give rod_mass and rod_cg, or the two-mass equivalent "
-                "rod_small_end_mass and rod_big_end_mass, not both"
-            )
-        # a two-mass rod has the inertia of its two point masses unless given
-        inertia = t.quantity(
-            "rod_inertia",
-            "inertia",
-            small * (length - cg) ** 2 + big * cg**2,
-            positive=True,
-            **bounds("rod_inertia"),
-        )
-    else:
-        mass = t.quantity("rod_mass", "mass", positive=True, **bounds("mass"))
-        cg = t.quantity("rod_cg", "length", positive=True)
-        if cg >= length:
-            raise EngineSpecError(
-                f"{t.field('rod_cg')}: {cg:g} m must lie between the big end and the small end (< rod_length {length:g} m)"
-            )
-        inertia = t.quantity("rod_inertia", "inertia", positive=True, **bounds("rod_inertia"))
-    return Rod(length=length, mass=mass, cg_from_big_end=cg, inertia=inertia)
-
-
-def _check_defaults_used(defaults: Table, cyl_tables: list[Table], layout: str) -> None:
-    defaults._used |= set(_CYLINDER_KEYS + _PISTON_KEYS)
-    defaults.done()
-
-
-def _piston_field(c: Cylinder, j: int, key: str, layout: str) -> str:
-    """Field name of a piston's key as the user wrote it (``cylinder[2].piston[1].throw``)."""
-    if layout == "opposed-piston":
-        return f"cylinder[{c.index}].piston[{j + 1}].{key}"
-    return f"cylinder[{c.index}].{key}"
-
-
-def _check_throws(cylinders: list[Cylinder], layout: str) -> None:
-    """Throw numbers run from 1 without gaps, and every piston on one throw has the same crank
-    radius and throw angle (a throw is one crankpin)."""
-    seen: dict[int, tuple[Cylinder, int, Piston]] = {}
-    for c in cylinders:
-        for j, p in enumerate(c.pistons):
-            seen.setdefault(p.throw, (c, j, p))
-    n = len(seen)
-    for c in cylinders:
-        for j, p in enumerate(c.pistons):
-            if p.throw > n:
-                raise EngineSpecError(
-                    f"{_piston_field(c, j, 'throw', layout)}: throw {p.throw} does not exist: the "
-                    f"engine's {n} throw(s) are numbered 1 to {n} (throw numbers run from 1 "
-                    "without gaps)"
-                )
-            c0, j0, p0 = seen[p.throw]
-            first = _piston_field(c0, j0, "", layout).rstrip(".")
-            if abs(p.crank_radius - p0.crank_radius) > 1e-9:
-                raise EngineSpecError(
-                    f"{_piston_field(c, j, 'crank_radius', layout)}: {p.crank_radius * 1e3:g} mm, but "
-                    f"throw {p.throw} has {p0.crank_radius * 1e3:g} mm at {first} (one crankpin, "
-                    "one crank radius)"
-                )
-            d = math.remainder(p.throw_angle - p0.throw_angle, 2 * math.pi)
-            if abs(d) > 1e-9:
-                raise EngineSpecError(
-                    f"{_piston_field(c, j, 'throw_angle', layout)}: {math.degrees(p.throw_angle):g} "
-                    f"deg, but throw {p.throw} is at {math.degrees(p0.throw_angle):g} deg at {first} "
-                    "(one crankpin, one throw angle)"
-                )
-
-
-def _tdc_tolerance(p: Piston) -> float:
-    """How far [rad] a firing angle may lie from ``throw_angle + axis_angle``: 0.1 deg, plus the
-    shift of the dead centre by a pin offset (``asin(e / (L + R))``)."""
-    return math.radians(0.1) + abs(math.asin(p.pin_offset / (p.rod.length + p.crank_radius)))
-
-
-def _order_of_angles(cylinders: list[Cylinder], cycle_angle: float) -> tuple[int, ...]:
-    """Cylinders by firing angle, from cylinder 1 on (explicit firing angles, no firing_order)."""
-    fa1 = cylinders[0].firing_angle
-    return tuple(
-        c.index
-        for c in sorted(cylinders, key=lambda c: ((c.firing_angle - fa1) % cycle_angle, c.index))
-    )
-
-
-def _check_firing_order(cylinders: list[Cylinder], order: tuple[int, ...], cycle: float) -> None:
-    """The firing order (from cylinder 1 on) lists the cylinders by increasing firing angle."""
-    fa = {c.index: c.firing_angle for c in cylinders}
-    k = order.index(1)
-    seq = order[k:] + order[:k]
-    rel = [(fa[i] - fa[1]) % cycle for i in seq]
-    for a, b, i, j in zip(rel, rel[1:], seq, seq[1:], strict=False):
-        if b < a - 1e-9:
-            raise EngineSpecError(
-                f"firing_order: {list(order)} has cylinder {j} (firing at "
-                f"{math.degrees(fa[j]):g} deg) after cylinder {i} (at {math.degrees(fa[i]):g} deg); "
-                "list the cylinders in the order of their firing angles"
-            )
-
-
-def _parse_firing_order(top: Table, n: int) -> tuple[int, ...]:
-    order = top.integers("firing_order", tuple(range(1, n + 1)))
-    if sorted(order) != list(range(1, n + 1)):
-        raise EngineSpecError(
-            f"firing_order: {list(order)} is not a permutation of the cylinders 1..{n}"
-        )
-    return tuple(order)
-
-
-def _assign_firing_angles(cylinders, order, cycle_angle, tables) -> list[Cylinder]:
-    """Firing TDC of each cylinder: cylinder 1 at 0, then each next cylinder in the firing order at
-    its next TDC (a crank angle where its throw lines up with its axis) after the previous one."""
-    by_index = {c.index: c for c in cylinders}
-    explicit = [c for c in cylinders if not math.isnan(c.firing_angle)]
-    if explicit and len(explicit) != len(cylinders):
-        missing = next(c for c in cylinders if math.isnan(c.firing_angle))
-        raise EngineSpecError(
-            f"cylinder[{missing.index}].firing_angle: give it for every cylinder or for none"
-        )
-    first = by_index[1]
-    p1 = first.pistons[0]
-    base = p1.throw_angle + p1.axis_angle
-    if explicit:
-        for c in cylinders:  # a cylinder fires at one of its top dead centres
-            p = c.pistons[0]
-            tdc = p.throw_angle + p.axis_angle - base
-            off = math.remainder(c.firing_angle - tdc, 2 * math.pi)
-            if abs(off) > _tdc_tolerance(p):
-                raise EngineSpecError(
-                    f"cylinder[{c.index}].firing_angle: {math.degrees(c.firing_angle):g} deg is not a "
-                    f"top dead centre of this cylinder (its TDCs are at "
-                    f"{math.degrees(tdc % (2 * math.pi)):g} deg + k 360 deg, from throw_angle and "
-                    "axis_angle)"
-                )
-        return cylinders
-    if order[0] != 1:
-        k = order.index(1)
-        order = order[k:] + order[:k]
-    angles = {1: 0.0}
-    prev = 0.0
-    for idx in order[1:]:
-        p = by_index[idx].pistons[0]
-        tdc = (p.throw_angle + p.axis_angle - base) % (2 * math.pi)
-        cand = tdc
-        while cand <= prev + 1e-9:
-            cand += 2 * math.pi
-        angles[idx] = cand
-        prev = cand
-    if prev >= cycle_angle - 1e-9:
-        raise EngineSpecError(
-            f"firing_order: {list(order)} does not fit the throw angles within one cycle "
-            f"(last cylinder would fire at {math.degrees(prev):.1f} deg)"
-        )
-    return [replace(c, firing_angle=angles[c.index]) for c in cylinders]
-
-
+# ---------------------------------------------------------------------------- crankshaft
 def _default_bearings(cylinders, pitch) -> tuple[float, ...]:
     pos = sorted(c.position for c in cylinders)
     half = (pitch or 0.1) / 2
@@ -602,199 +308,6 @@ def _parse_operating(t: Table) -> Operating:
         speed_step=step,
         max_torque_speed=tmax,
     )
-
-
-# ---------------------------------------------------------------------------- pressure
-#: Keys of the Wiebe model: kind, default (None: required) and the rule its value obeys
-#: ("positive", "nonnegative", "exponent": between 1 and 2, or None).
-_WIEBE_KEYS = {
-    "intake_pressure": ("pressure", "1 bar", "positive"),
-    "exhaust_pressure": ("pressure", "1.1 bar", "positive"),
-    "polytropic_compression": ("dimensionless", 1.35, "exponent"),
-    "polytropic_expansion": ("dimensionless", 1.28, "exponent"),
-    "combustion_start": ("angle", "-15 deg", None),
-    "combustion_duration": ("angle", "55 deg", "positive"),
-    "wiebe_a": ("dimensionless", 5.0, "positive"),
-    "wiebe_m": ("dimensionless", 2.0, "nonnegative"),
-    "heat_release": ("energy", None, "positive"),
-    "gamma": ("dimensionless", 1.35, "exponent"),
-}
-#: Keys of the other models, checked one by one in the [pressure] table itself.
-_CSV_KEYS = ("file", "unit", "angle_column", "pressure_column", "decimal")
-_GAUSSIAN_KEYS = ("quantity", "a", "b", "c", "offset")
-#: Crank-angle samples per cycle on which a Gaussian pressure model is checked for a negative
-#: absolute pressure (0.1 deg in a four-stroke cycle).
-_CHECK_SAMPLES = 7200
-
-
-def _parse_pressure(
-    t: Table, base_dir: Path, operating: Operating, cycle_angle: float = 4 * math.pi
-) -> tuple[tuple[OperatingPoint, ...], tuple[str, ...]]:
-    """The operating points, by speed, and the field name of each (``pressure.point[2]``)."""
-    model = t.string("model", choices=("wiebe", "csv", "gaussian"))
-    common = {k: v for k, v in t.data.items() if k not in ("model", "point")}
-    points = t.tables("point", [])
-    t._used.update(common)
-    # the table's own keys are checked even where every point overrides them (never used)
-    _check_common(Table(common, t.path), model, base_dir)
-    if not points:
-        points = [Table({"speed": operating.rated_speed}, f"{t.path}.point[1]")]
-    out = []
-    for pt in points:
-        merged = Table({**common, **pt.data}, pt.path)
-        speed = merged.quantity("speed", "speed", positive=True, **bounds("speed"))
-        if model == "wiebe":
-            source = _parse_wiebe(merged, cycle_angle)
-        elif model == "csv":
-            source = _parse_csv(merged, base_dir, cycle_angle)
-        else:
-            source = _parse_gaussian(merged)
-        merged.done()
-        out.append((OperatingPoint(speed=speed, source=source), pt.path))
-    out.sort(key=lambda item: item[0].speed)
-    if any(b[0].speed == a[0].speed for a, b in itertools.pairwise(out)):
-        raise EngineSpecError(f"{t.field('point')}: two operating points have the same speed")
-    t.done()
-    return tuple(op for op, _ in out), tuple(path for _, path in out)
-
-
-def _check_common(t: Table, model: str, base_dir: Path) -> None:
-    """Each key of the ``[pressure]`` table on its own (kind, sign, file present)."""
-    for key in t.data:
-        if model == "wiebe" and key in _WIEBE_KEYS:
-            _wiebe_value(t, key)
-        elif model == "csv" and key in _CSV_KEYS:
-            _csv_value(t, key, base_dir)
-        elif model == "gaussian" and key in _GAUSSIAN_KEYS:
-            _gaussian_value(t, key, t.data.get("quantity", "pressure"))
-
-
-def _wiebe_value(t: Table, key: str) -> float:
-    kind, default, rule = _WIEBE_KEYS[key]
-    value = t.quantity(
-        key,
-        kind,
-        *(() if default is None else (default,)),
-        positive=rule == "positive",
-        nonnegative=rule == "nonnegative",
-    )
-    if rule == "exponent" and not 1.0 < value < 2.0:
-        raise EngineSpecError(f"{t.field(key)}: {value:g} is outside (1, 2)")
-    return value
-
-
-def _parse_wiebe(t: Table, cycle_angle: float = 4 * math.pi) -> WiebeModel:
-    values = {key: _wiebe_value(t, key) for key in _WIEBE_KEYS}
-    values["exhaust_opening"] = t.quantity("exhaust_opening", "angle", None)
-    values["blowdown_duration"] = t.quantity("blowdown_duration", "angle", None, positive=True)
-    values["valve_overlap"] = t.quantity("valve_overlap", "angle", None, nonnegative=True)
-    if cycle_angle < 3 * math.pi and values["valve_overlap"] is not None:
-        raise EngineSpecError(
-            f"{t.field('valve_overlap')}: a two-stroke cycle has no valve overlap"
-        )
-    model = WiebeModel(**values)
-    # combustion, blow-down and overlap must follow each other (see cranktrain.core.wiebe)
-    from cranktrain.core.wiebe import check_gas_exchange
-    from cranktrain.errors import PressureDataError
-
-    try:
-        check_gas_exchange(model, cycle_angle)
-    except PressureDataError as exc:
-        key = "combustion_start" if "combustion" in str(exc) else "exhaust_opening"
-        raise EngineSpecError(f"{t.field(key)}: {exc}") from None
-    return model
-
-
-def _csv_value(t: Table, key: str, base_dir: Path):
-    """One key of a CSV pressure source: the file's absolute path, the unit's size in Pa, a
-    column number or the decimal separator."""
-    if key == "file":
-        path = Path(t.string("file"))
-        if not path.is_absolute():
-            path = (base_dir / path).resolve()
-        if not path.is_file():
-            what = "is a folder, not a file" if path.is_dir() else "does not exist"
-            raise EngineSpecError(f"{t.field('file')}: pressure file {str(path)!r} {what}")
-        return path
-    if key == "unit":
-        return parse_quantity(f"1 {t.string('unit', 'Pa')}", "pressure", t.field("unit"))
-    if key == "decimal":
-        return t.string("decimal", None, choices=(".", ","))
-    return t.integer(key, 0 if key == "angle_column" else 1, minimum=0, maximum=1000)
-
-
-def _parse_csv(t: Table, base_dir: Path, cycle_angle: float = 4 * math.pi) -> CsvTrace:
-    path = _csv_value(t, "file", base_dir)
-    scale = _csv_value(t, "unit", base_dir)
-    trace = CsvTrace(
-        path=str(path),
-        pressure_scale=scale,
-        angle_column=_csv_value(t, "angle_column", base_dir),
-        pressure_column=_csv_value(t, "pressure_column", base_dir),
-        decimal=_csv_value(t, "decimal", base_dir),
-    )
-    # read it once now so that a bad file is reported before any analysis runs
-    from cranktrain.core.pressure import read_pressure_csv
-    from cranktrain.errors import PressureDataError
-
-    try:
-        read_pressure_csv(
-            trace.path,
-            cycle_angle,
-            angle_column=trace.angle_column,
-            pressure_column=trace.pressure_column,
-            pressure_scale=scale,
-            decimal=trace.decimal,
-        )
-    except PressureDataError as exc:
-        raise EngineSpecError(f"{t.field('file')}: {exc}") from None
-    return trace
-
-
-def _gaussian_value(t: Table, key: str, quantity: str):
-    kind = "force" if quantity == "gas_force" else "pressure"
-    if key == "quantity":
-        return t.string("quantity", "pressure", choices=("pressure", "gas_force"))
-    if key == "a":
-        return t.quantities("a", kind)
-    if key == "b":
-        return t.quantities("b", "angle")
-    if key == "c":
-        return t.quantities("c", "angle", positive=True)
-    return t.quantity("offset", kind, 0.0)
-
-
-def _parse_gaussian(t: Table) -> GaussianModel:
-    quantity = _gaussian_value(t, "quantity", "pressure")
-    a, b, c = (_gaussian_value(t, key, quantity) for key in ("a", "b", "c"))
-    if not (len(a) == len(b) == len(c)) or not a:
-        raise EngineSpecError(f"{t.field('a')}: a, b and c must be non-empty lists of equal length")
-    offset = _gaussian_value(t, "offset", quantity)
-    return GaussianModel(quantity=quantity, a=a, b=b, c=c, offset=offset)
-
-
-def _check_absolute_pressure(engine: Engine, fields: tuple[str, ...]) -> None:
-    """A Gaussian-sum model gives a positive absolute pressure over the whole cycle (its sum of
-    terms can dip below zero where a negative term outweighs the others and the offset)."""
-    import numpy as np
-
-    from cranktrain.core.pressure import source_pressure
-
-    alpha = engine.cycle_angle * (np.arange(_CHECK_SAMPLES) / _CHECK_SAMPLES - 0.5)
-    for op, field in zip(engine.pressure, fields, strict=True):
-        if not isinstance(op.source, GaussianModel):
-            continue
-        cyls = engine.cylinders if op.source.quantity == "gas_force" else engine.cylinders[:1]
-        for cyl in cyls:
-            p = source_pressure(engine, cyl, op.source, alpha)
-            k = int(np.argmin(p))
-            if not p[k] >= 0.0:
-                where = f", cylinder {cyl.index}" if len(cyls) > 1 else ""
-                raise EngineSpecError(
-                    f"{field}: the Gaussian model gives a negative absolute pressure, "
-                    f"{p[k] / 1e5:.4g} bar at {math.degrees(alpha[k]):.1f} deg from firing "
-                    f"TDC{where} (a, offset: absolute pressures)"
-                )
 
 
 # ---------------------------------------------------------------------------- materials
