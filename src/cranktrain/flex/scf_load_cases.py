@@ -38,7 +38,7 @@ import numpy as np
 
 from cranktrain.errors import MeshError
 from cranktrain.geometry.mesh import Mesh
-from cranktrain.spec.crankshaft import CrankshaftGeometry
+from cranktrain.spec.crankshaft_geometry import CrankshaftGeometry
 
 #: Load-case kinds, in the order :func:`solve_load_cases` builds them.
 KINDS = ("torsion", "bending", "shear")

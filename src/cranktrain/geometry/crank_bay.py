@@ -22,7 +22,7 @@ import math
 from dataclasses import dataclass, replace
 
 from cranktrain.errors import GeometryError
-from cranktrain.spec.crankshaft import CrankshaftGeometry, Journal, Web
+from cranktrain.spec.crankshaft_geometry import CrankshaftGeometry, Journal, Web
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,7 @@ import numpy as np
 from cranktrain.errors import GeometryError
 from cranktrain.geometry.gmsh_session import mesh_model, session
 from cranktrain.geometry.mesh import Mesh
-from cranktrain.spec.crankshaft import CrankshaftGeometry
+from cranktrain.spec.crankshaft_geometry import CrankshaftGeometry
 
 
 def _hull_prism(occ, c1, r1, c2, r2, z0, z1):
@@ -418,7 +418,7 @@ def mesh_crankshaft(
         (1.86M nodes at 7 mm, 236 s); 2 (ratio ~1.5) gave 1.25M nodes (200 s, shared machine).
     field : str
         How a refusal of too fine a mesh names the setting (``"--size"``), see
-        :meth:`~cranktrain.spec.crankshaft.CrankshaftGeometry.check_mesh_size`.
+        :meth:`~cranktrain.spec.crankshaft_geometry.CrankshaftGeometry.check_mesh_size`.
 
     Returns
     -------
