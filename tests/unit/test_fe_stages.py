@@ -114,7 +114,7 @@ def test_one_place_assembles_and_checks_memory_for_the_fe_stages():
 
 def test_engine_file_modes_change_only_the_modes_and_reduction_keys(engine_dict):
     """The mesh key reads the geometry and mesh options, not the number of modes."""
-    from cranktrain.study.pipeline import crankshaft_inputs
+    from cranktrain.study.crankshaft_stages import crankshaft_inputs
 
     a = crankshaft_inputs(parse_engine(engine_dict))
     b = crankshaft_inputs(parse_engine(_with_modes(engine_dict, 18)))

@@ -18,6 +18,7 @@ import xarray as xr
 from cranktrain import progress
 from cranktrain.spec import load_engine
 from cranktrain.study import pipeline
+from cranktrain.study.stage_cache import dataset_stage
 
 
 def _fake_stages(names):
@@ -28,7 +29,7 @@ def _fake_stages(names):
             print(f"computing {name}", file=sys.stderr)
             return xr.Dataset({"x": ("i", np.arange(3.0))})
 
-        return lambda ctx: pipeline._stage(ctx, name, compute)
+        return lambda ctx: dataset_stage(ctx, name, compute)
 
     return [(f"title of {n}", make(n)) for n in names]
 

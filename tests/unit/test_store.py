@@ -144,7 +144,7 @@ def test_fe_stage_keys_ignore_what_the_fe_stages_do_not_read(tmp_path):
     crankshaft, its material or the reduction options does not (issue: "changing only the
     rod length re-meshes the crankshaft ... 76 s at draft")."""
     from cranktrain.spec import example_path, load_engine
-    from cranktrain.study.pipeline import crankshaft_inputs
+    from cranktrain.study.crankshaft_stages import crankshaft_inputs
 
     text = example_path("three-cylinder").read_text()
 

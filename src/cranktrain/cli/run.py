@@ -88,7 +88,7 @@ def write_safety_series(ctx, path):
 def _timed(ctx, name, write, *args):
     """Run ``write(*args) -> path`` and list the file among the run's outputs (the report's
     provenance table and provenance.json), saying so on stderr as the stages do."""
-    from cranktrain.study.pipeline import stage_done, stage_started
+    from cranktrain.study.stage_cache import stage_done, stage_started
 
     t0 = time.perf_counter()
     stage_started(ctx, name)

@@ -12,51 +12,29 @@ at a time holds the output folder (:func:`~cranktrain.study.store.output_lock`).
 
 from __future__ import annotations
 
-import functools
 import json
 import math
 import platform
-import shutil
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
-from cranktrain import __version__, progress
-from cranktrain.results import atomic_path, load_dataset, write_dataset
+from cranktrain import __version__
+from cranktrain.results import atomic_path, write_dataset
 from cranktrain.spec.engine import Engine
 from cranktrain.study import store
+from cranktrain.study.crankshaft_stages import stage_crankshaft
 from cranktrain.study.fidelity import FIDELITIES, Fidelity
-from cranktrain.study.store import Store, input_key
-
-
-@dataclass
-class StageRecord:
-    name: str
-    seconds: float
-    cached: bool
-    path: Path | None
-
-
-@dataclass
-class RunContext:
-    """What the stages share: the engine, settings, the store and the results so far."""
-
-    engine: Engine
-    out_dir: Path
-    fidelity: Fidelity
-    speeds: np.ndarray
-    store: Store
-    scheduler: str | None = None
-    quiet: bool = False
-    speeds_given: np.ndarray | None = None
-    results: dict[str, xr.Dataset] = field(default_factory=dict)
-    objects: dict[str, object] = field(default_factory=dict)
-    keys: dict[str, str] = field(default_factory=dict)
-    records: list[StageRecord] = field(default_factory=list)
+from cranktrain.study.stage_cache import (
+    RunContext,
+    dataset_stage,
+    stage_done,
+    stage_started,
+)
+from cranktrain.study.store import Store
 
 
 def sweep_speeds(engine: Engine, fidelity: Fidelity, step: float | None = None) -> np.ndarray:
@@ -65,132 +43,6 @@ def sweep_speeds(engine: Engine, fidelity: Fidelity, step: float | None = None) 
     op = engine.operating
     grid = op.speed_grid(step or fidelity.sweep_step)
     return np.unique(np.concatenate([grid, [op.speed_max, op.rated_speed]]))
-
-
-def _cached(
-    ctx: RunContext,
-    name: str,
-    compute: Callable[[], object],
-    *,
-    ext: str,
-    write: Callable[[object, Path], object],
-    read: Callable[[Path], object],
-    out_name: str | None = None,
-    depends: tuple[str, ...] = (),
-    inputs: str | None = None,
-    **settings,
-):
-    """Run or reuse one stage whose result is a file; the key covers the engine file and the
-    files it refers to (or, given, `inputs`: a key of the parts of it the stage reads,
-    :func:`crankshaft_inputs`), the software version, `settings` and the keys of the `depends`
-    stages.  A cached entry is read only when it matches its checksum; a damaged or
-    unreadable one is recomputed (one :class:`~cranktrain.errors.CacheWarning`).  With
-    `out_name` the result is also copied (atomically) to ``OUT/<out_name>``."""
-    key = input_key(
-        engine=ctx.engine.inputs_hash if inputs is None else inputs,
-        stage=name,
-        version=__version__,
-        upstream=[ctx.keys[d] for d in depends],
-        **settings,
-    )
-    path = ctx.store.path(name, key, ext)
-    t0 = time.perf_counter()
-    cached = False
-    if path.exists():
-        reason = store.damage(path)
-        if reason is None:
-            try:
-                result = read(path)
-                cached = True
-            except Exception as exc:  # any failure to read a cache entry: recompute it
-                reason = f"unreadable: {' '.join(str(exc).split())[:120]}"
-        if not cached:
-            store.warn_damaged(path, reason)
-            store.discard(path)
-    if not cached:
-        stage_started(ctx, name)
-        result = compute()
-        write(result, path)  # atomic
-        store.seal(path)
-    ctx.keys[name] = key
-    shown = path
-    if out_name is not None:
-        shown = ctx.out_dir / out_name
-        _publish(path, shown)
-    stage_done(ctx, name, t0, cached, shown)
-    return result
-
-
-def stage_started(ctx: RunContext, name: str) -> None:
-    """Say on stderr (unless ``ctx.quiet``) that stage `name` starts computing."""
-    progress.stage_started(name, quiet=ctx.quiet)
-
-
-def stage_done(ctx: RunContext, name: str, t0: float, cached: bool, path: Path | None) -> None:
-    """Record stage `name`, started at ``time.perf_counter()`` `t0`, among the run's stages
-    (the report's provenance table, provenance.json) and say so on stderr."""
-    record = StageRecord(name, time.perf_counter() - t0, cached, path)
-    ctx.records.append(record)
-    progress.stage_done(name, record.seconds, cached, path, quiet=ctx.quiet)
-
-
-#: ``ioctl`` request of a reflink (``FICLONE``, Linux): a copy that shares the file's blocks
-#: until either side is written, on file systems that support it (btrfs, XFS).
-_FICLONE = 0x40049409
-
-
-def _publish(source: Path, target: Path) -> None:
-    """Put the cached `source` at `target`, atomically, as an independent file: a reflink where
-    the file system makes one (no second copy of the blocks: the reduced body is 335 MB at
-    standard fidelity), else a copy.  Never a hard link, which would let an edit of the
-    published file change the cache entry."""
-    import fcntl
-
-    with atomic_path(target) as tmp, open(source, "rb") as src, open(tmp, "wb") as dst:
-        try:
-            fcntl.ioctl(dst.fileno(), _FICLONE, src.fileno())
-        except OSError:  # no reflinks here (ext4, tmpfs, another file system)
-            shutil.copyfileobj(src, dst, 1 << 20)
-
-
-def crankshaft_inputs(engine: Engine) -> dict[str, str]:
-    """Keys of what the finite-element stages read of the engine file, so that editing
-    anything else (a rod length, a pressure) reuses them: ``mesh`` the crankshaft geometry and
-    mesh options, ``modes`` its material, ``reduce`` both and the reduction options (the
-    stages' own settings and upstream keys are added by :func:`_cached`)."""
-    shaft = engine.crankshaft
-    material = engine.materials.get("crankshaft")
-    geometry = repr(replace(shaft, reduction=None))
-    return {
-        "mesh": input_key(crankshaft=geometry),
-        "modes": input_key(material=repr(material)),
-        "reduce": input_key(crankshaft=repr(shaft), material=repr(material)),
-    }
-
-
-def _stage(
-    ctx: RunContext,
-    name: str,
-    compute: Callable[[], xr.Dataset],
-    depends: tuple[str, ...] = (),
-    inputs: str | None = None,
-    **settings,
-) -> xr.Dataset:
-    """A stage whose result is a Dataset: cached as NetCDF, copied to ``OUT/<name>.nc``."""
-    ds = _cached(
-        ctx,
-        name,
-        compute,
-        ext="nc",
-        write=write_dataset,
-        read=load_dataset,
-        out_name=f"{name}.nc",
-        depends=depends,
-        inputs=inputs,
-        **settings,
-    )
-    ctx.results[name] = ds
-    return ds
 
 
 def stage_rigid(ctx: RunContext) -> None:
@@ -202,14 +54,14 @@ def stage_rigid(ctx: RunContext) -> None:
 
     res_deg = math.degrees(ctx.fidelity.resolution)
     rated = ctx.engine.operating.rated_speed
-    _stage(
+    dataset_stage(
         ctx,
         "rigid",
         lambda: rigid_analysis(ctx.engine, rated, res_deg),
         resolution=res_deg,
         speed=rated,
     )
-    _stage(
+    dataset_stage(
         ctx,
         "rigid_sweep",
         lambda: rigid_analysis(ctx.engine, ctx.speeds, res_deg),
@@ -226,8 +78,10 @@ def _stage_opposed(ctx: RunContext) -> None:
     op = ctx.engine.operating
     n = round(2 * math.pi / ctx.fidelity.resolution)
     points = sorted({op.rated_speed, op.max_torque_speed or op.rated_speed})
-    _stage(ctx, "opposed", lambda: opposed_analysis(ctx.engine, points, n=n), n=n, speeds=points)
-    _stage(
+    dataset_stage(
+        ctx, "opposed", lambda: opposed_analysis(ctx.engine, points, n=n), n=n, speeds=points
+    )
+    dataset_stage(
         ctx,
         "opposed_sweep",
         lambda: opposed_analysis(ctx.engine, ctx.speeds, n=n),
@@ -242,7 +96,7 @@ def stage_design(ctx: RunContext) -> None:
         return
     from cranktrain.study.design import run_design_study
 
-    _stage(ctx, "design", lambda: run_design_study(ctx.engine, scheduler=ctx.scheduler))
+    dataset_stage(ctx, "design", lambda: run_design_study(ctx.engine, scheduler=ctx.scheduler))
 
 
 def _torsion_crankshaft(ctx: RunContext):
@@ -273,7 +127,7 @@ def stage_torsion(ctx: RunContext) -> None:
     body, depends = _torsion_crankshaft(ctx)
     speeds = ctx.engine.operating.speed_grid(ctx.fidelity.torsion_step)
     res_deg = math.degrees(ctx.fidelity.resolution)
-    _stage(
+    dataset_stage(
         ctx,
         "torsion",
         lambda: engine_torsion_analysis(ctx.engine, speeds, res_deg, reduced_body=body),
@@ -298,152 +152,13 @@ def stage_m53(ctx: RunContext) -> None:
 
     body, depends = _torsion_crankshaft(ctx)
     res_deg = math.degrees(ctx.fidelity.resolution)
-    _stage(
+    dataset_stage(
         ctx,
         "m53",
         lambda: m53_dataset(e, ctx.speeds, resolution=res_deg, reduced_body=body),
         depends=depends,
         resolution=res_deg,
         speeds=ctx.speeds,
-    )
-
-
-def stage_crankshaft(ctx: RunContext) -> None:
-    """Mesh, free-free modes and Craig-Bampton reduction of the ``[crankshaft]`` section."""
-    from cranktrain.flex.crankshaft_fe import fe_material, fe_matrices, has_fe_material
-
-    e = ctx.engine
-    if e.crankshaft is None or not has_fe_material(e):
-        return
-    from cranktrain.geometry.crankshaft import mesh_crankshaft
-    from cranktrain.geometry.mesh import read_mesh, write_mesh
-
-    fid = ctx.fidelity
-    mesh = _cached(
-        ctx,
-        "mesh",
-        lambda: mesh_crankshaft(
-            e.crankshaft,
-            size=fid.mesh_size,
-            fillet_size_factor=fid.fillet_size_factor,
-            field=f"--fidelity {fid.name}",
-        ),
-        ext="msh",
-        write=write_mesh,
-        read=read_mesh,
-        inputs=crankshaft_inputs(e)["mesh"],
-        size=fid.mesh_size,
-        fillet_size_factor=fid.fillet_size_factor,
-    )
-    ctx.objects["mesh"] = mesh
-
-    material = fe_material(e)
-
-    @functools.cache  # shared by modes and reduce
-    def matrices():
-        # the reduction needs a double-precision factor: refuse a mesh too fine for this
-        # machine now, not in an out-of-memory kill later
-        return fe_matrices(mesh, *material, what=f"the crankshaft mesh of --fidelity {fid.name}")
-
-    from cranktrain.flex.reduction.craig_bampton import rigid_motions
-    from cranktrain.flex.shifted_stiffness import factor_shifted
-
-    factors = []  # the free-free factor K + s M, made once for modes and reduction
-
-    def shifted():
-        if not factors:
-            K, M = matrices()
-            factors.append(
-                factor_shifted(
-                    K,
-                    M,
-                    rigid_motions(mesh.nodes),
-                    what=f"the free-free factor of {K.shape[0]:,} DOF",
-                )
-            )
-        return factors[0]
-
-    def release():
-        while factors:
-            factors.pop().free()
-
-    try:
-        _crankshaft_stages(ctx, mesh, material, matrices, shifted, release)
-    finally:
-        release()
-
-
-def _crankshaft_stages(ctx: RunContext, mesh, material, matrices, shifted, release) -> None:
-    """Modes and reduction of the meshed crankshaft on one shared free-free factor
-    (``shifted()`` makes it when first needed, ``release()`` frees it)."""
-    from cranktrain.flex.modal import modal_analysis, modes_dataset, modes_from_dataset
-
-    e, fid = ctx.engine, ctx.fidelity
-    n_modes = fid.n_modes
-    ds = _stage(
-        ctx,
-        "modes",
-        lambda: modes_dataset(
-            modal_analysis(mesh, *material, n_modes, matrices=matrices(), shifted=shifted()),
-            mesh,
-        ),
-        depends=("mesh",),
-        inputs=crankshaft_inputs(e)["modes"],
-        n_modes=n_modes,
-    )
-    ctx.objects["modes"] = modes_from_dataset(ds)
-
-    from cranktrain.flex.crankshaft_fe import reduced_crankshaft
-    from cranktrain.flex.reduction.craig_bampton import ModalDamping
-    from cranktrain.flex.reduction.rbody_file import read_reduced_body, write_reduced_body
-
-    # the engine file's [crankshaft.reduction]: load path (bearing pressure on averaging
-    # spiders by default), spiders and modal damping (a sweep over an undamped body answers at
-    # a resonance with whatever amplitude the speed grid happens to give;
-    # docs/reduced-body.md)
-    options = e.crankshaft.reduction
-    # recovery arrays in single precision: half the file and the workers' memory, 6e-8 rounding
-    # of the recovered stress
-    precision = "single"
-
-    def reduce():
-        return reduced_crankshaft(
-            mesh,
-            e.crankshaft,
-            e.materials["crankshaft"],
-            options,
-            matrices=matrices,
-            shared_factor=shifted,
-            release=release,
-            n_modes=n_modes,
-            damping=ModalDamping(ratio=options.damping) if options.damping else None,
-            provenance={
-                "engine": e.name,
-                "engine_sha256": e.source_hash,
-                "software": f"cranktrain {__version__}",
-                "fidelity": fid.name,
-            },
-            precision=precision,
-        )
-
-    ctx.objects["reduced_body"] = _cached(
-        ctx,
-        "reduce",
-        reduce,
-        ext="rbody.h5",
-        write=write_reduced_body,
-        read=read_reduced_body,
-        out_name="crankshaft.rbody.h5",
-        depends=("mesh",),
-        inputs=crankshaft_inputs(e)["reduce"],
-        n_modes=n_modes,
-        spider=sorted(options.spider_map.items()),
-        damping=options.damping,
-        precision=precision,
-        load=options.load,
-        bearing=[options.bearing_arc, options.bearing_profile, options.bearing_harmonics],
-        # the reduction's construction (shared shifted factor, bearing-load patterns)
-        method=2,
     )
 
 
@@ -456,7 +171,7 @@ def stage_fillet_convergence(ctx: RunContext) -> None:
         return
     from cranktrain.durability.fillet_error import fillet_convergence, fillet_levels
 
-    _stage(
+    dataset_stage(
         ctx,
         "fillet_convergence",
         lambda: fillet_convergence(
@@ -490,7 +205,7 @@ def stage_durability(ctx: RunContext) -> None:
     fatigue = fatigue_settings(e)  # a bad [durability] input fails here, before the sweep
     n_angles = round(e.cycle_angle / fid.resolution)
     rbody = str(ctx.store.path("reduce", ctx.keys["reduce"], "rbody.h5"))
-    _stage(
+    dataset_stage(
         ctx,
         "dynamics",
         lambda: rated_dynamics(e, rbody, harmonics=fid.harmonics, resolution=fid.resolution),
