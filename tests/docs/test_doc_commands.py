@@ -4,7 +4,7 @@ Every command line in the ```sh and ```console blocks of README.md, docs/getting
 and docs/tutorials/*.md is collected (console: the lines after ``$ ``, the lines below them
 being its printed output; sh: every line, ``#`` comments dropped).  Each ``cranktrain``
 command must parse with the real command line parser and each ``make`` target must exist
-(fast, default suite).  The cheap commands (:data:`FAST`) then run for real, in the order of
+(fast, default suite).  The cheap commands (:data:`FAST`, without ``--plot``) then run for real, in the order of
 their document, in one scratch folder per document (default suite); every command, the
 expensive ones included (meshing, modes, reductions, whole runs), runs behind ``-m slow``.  A
 command whose printed output starts with ``cranktrain X: error:`` must fail with that
@@ -174,6 +174,7 @@ def _fast_commands(doc: str) -> list[Command]:
         cheap = (
             cmd.words[0] == "cranktrain"
             and cmd.argv[0] in FAST
+            and "--plot" not in cmd.argv  # figures take seconds each: -m slow
             and not any(w.rstrip("/") in slow_outputs for w in cmd.argv)
         )
         if cheap and cmd.doc == doc:

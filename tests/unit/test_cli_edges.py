@@ -168,7 +168,7 @@ def test_engine_name_cannot_lead_out_of_the_cache(tmp_path, monkeypatch):
     folder and the working directory (cli/dynamics.py)."""
     from dataclasses import replace
 
-    from cranktrain.cli.dynamics import CACHE, reduced_body_cache
+    from cranktrain.cli.dynamics_bodies import CACHE, reduced_body_cache
     from cranktrain.spec import load_engine
 
     monkeypatch.chdir(tmp_path)

@@ -61,6 +61,11 @@ def test_rod_options_are_checked(files, tmp_path, capsys):
     assert "not both" in capsys.readouterr().err
     assert main([*args, "--flexible-rod", "--rod-mesh-size", "0"]) == 2
     assert "--rod-mesh-size" in capsys.readouterr().err
+    # a length with its unit, as every length option: a bare number is refused
+    assert main([*args, "--flexible-rod", "--rod-mesh-size", "6"]) == 2
+    assert "--rod-mesh-size: give the unit, e.g. '6 mm'" in capsys.readouterr().err
+    assert main([*args, "--flexible-rod", "--rod-mesh-size", "0 mm"]) == 2
+    assert "--rod-mesh-size: must be a positive length" in capsys.readouterr().err
     assert main([*args, "--flexible-rod", "--rod-small-end-bore=-3 mm"]) == 2
     assert "small_end_bore" in capsys.readouterr().err
 

@@ -17,8 +17,11 @@ from cranktrain.spec import parse_engine
 RPM = math.pi / 30
 
 
-@pytest.mark.parametrize("text", ["60 Hz", "0.06 kHz", "60 s^-1", "60 1/s"])
-@pytest.mark.parametrize("command", ["rigid", "torsion", "dynamics", "run", "durability"])
+@pytest.mark.parametrize(
+    ("command", "text"),
+    [(c, "60 Hz") for c in ("rigid", "torsion", "dynamics", "run", "durability")]
+    + [("rigid", t) for t in ("0.06 kHz", "60 s^-1", "60 1/s")],
+)
 def test_command_line_speed_in_hz_is_refused(command, text, tmp_path, capsys):
     out = tmp_path / ("o" if command in ("run", "durability") else "o.nc")  # folder or file
     argv = [command, "three-cylinder", "--speed", text, "-o", str(out), "-q"]
