@@ -7,6 +7,7 @@ import time
 
 from cranktrain.cli.common import (
     add_engine_argument,
+    add_modes_argument,
     add_quiet_argument,
     add_speed_arguments,
     output_folder,
@@ -45,6 +46,7 @@ def register(sub):
         help="resolution preset: crank-angle step, mesh size, modes, harmonics, speed step (default: draft)",
     )
     add_speed_arguments(p)
+    add_modes_argument(p, extra="; the draft, standard and fine presets: 12, 30, 40")
     p.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -87,7 +89,7 @@ def write_safety_series(ctx, path):
 def _timed(ctx, name, write, *args):
     """Run ``write(*args) -> path`` and list the file among the run's outputs (the report's
     provenance table and provenance.json), saying so on stderr as the stages do."""
-    from cranktrain.study.pipeline import stage_done, stage_started
+    from cranktrain.study.stage_cache import stage_done, stage_started
 
     t0 = time.perf_counter()
     stage_started(ctx, name)
@@ -161,6 +163,7 @@ def run(args) -> int:
             out,
             fidelity=args.fidelity,
             speeds=speeds,
+            modes=args.modes,
             scheduler=args.scheduler,
             quiet=args.quiet,
             lock=False,

@@ -258,9 +258,9 @@ def stage_bearings(ctx) -> None:
     sweep, whose loads it takes)."""
     if ctx.engine.section("bearings") is None or "rigid_sweep" not in ctx.results:
         return
-    from cranktrain.study.pipeline import _stage
+    from cranktrain.study.stage_cache import dataset_stage
 
-    _stage(
+    dataset_stage(
         ctx,
         "bearings",
         lambda: bearing_analysis(ctx.engine, ctx.results["rigid_sweep"]),

@@ -12,52 +12,30 @@ at a time holds the output folder (:func:`~cranktrain.study.store.output_lock`).
 
 from __future__ import annotations
 
-import functools
 import json
 import math
 import platform
-import shutil
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
-from cranktrain import __version__, progress
-from cranktrain.results import atomic_path, load_dataset, write_dataset
+from cranktrain import __version__
+from cranktrain.results import atomic_path, write_dataset
 from cranktrain.spec.engine import Engine
 from cranktrain.study import store
 from cranktrain.study.bearing_stage import stage_bearings
+from cranktrain.study.crankshaft_stages import stage_crankshaft
 from cranktrain.study.fidelity import FIDELITIES, Fidelity
-from cranktrain.study.store import Store, input_key
-
-
-@dataclass
-class StageRecord:
-    name: str
-    seconds: float
-    cached: bool
-    path: Path | None
-
-
-@dataclass
-class RunContext:
-    """What the stages share: the engine, settings, the store and the results so far."""
-
-    engine: Engine
-    out_dir: Path
-    fidelity: Fidelity
-    speeds: np.ndarray
-    store: Store
-    scheduler: str | None = None
-    quiet: bool = False
-    speeds_given: np.ndarray | None = None
-    results: dict[str, xr.Dataset] = field(default_factory=dict)
-    objects: dict[str, object] = field(default_factory=dict)
-    keys: dict[str, str] = field(default_factory=dict)
-    records: list[StageRecord] = field(default_factory=list)
+from cranktrain.study.stage_cache import (
+    RunContext,
+    dataset_stage,
+    stage_done,
+    stage_started,
+)
+from cranktrain.study.store import Store
 
 
 def sweep_speeds(engine: Engine, fidelity: Fidelity, step: float | None = None) -> np.ndarray:
@@ -72,134 +50,6 @@ def sweep_speeds(engine: Engine, fidelity: Fidelity, step: float | None = None) 
     return np.unique(np.concatenate([grid, ends]))
 
 
-def _cached(
-    ctx: RunContext,
-    name: str,
-    compute: Callable[[], object],
-    *,
-    ext: str,
-    write: Callable[[object, Path], object],
-    read: Callable[[Path], object],
-    out_name: str | None = None,
-    depends: tuple[str, ...] = (),
-    inputs: str | None = None,
-    **settings,
-):
-    """Run or reuse one stage whose result is a file; the key covers the engine file and the
-    files it refers to (or, given, `inputs`: a key of the parts of it the stage reads,
-    :func:`crankshaft_inputs`), the software version, `settings` and the keys of the `depends`
-    stages.  A cached entry is read only when it matches its checksum; a damaged or
-    unreadable one is recomputed (one :class:`~cranktrain.errors.CacheWarning`).  With
-    `out_name` the result is also copied (atomically) to ``OUT/<out_name>``."""
-    key = input_key(
-        engine=ctx.engine.inputs_hash if inputs is None else inputs,
-        stage=name,
-        version=__version__,
-        upstream=[ctx.keys[d] for d in depends],
-        **settings,
-    )
-    path = ctx.store.path(name, key, ext)
-    t0 = time.perf_counter()
-    cached = False
-    if path.exists():
-        reason = store.damage(path)
-        if reason is None:
-            try:
-                result = read(path)
-                cached = True
-            except Exception as exc:  # any failure to read a cache entry: recompute it
-                reason = f"unreadable: {' '.join(str(exc).split())[:120]}"
-        if not cached:
-            store.warn_damaged(path, reason)
-            store.discard(path)
-    if not cached:
-        stage_started(ctx, name)
-        result = compute()
-        write(result, path)  # atomic
-        store.seal(path)
-    ctx.keys[name] = key
-    shown = path
-    if out_name is not None:
-        shown = ctx.out_dir / out_name
-        _publish(path, shown)
-    stage_done(ctx, name, t0, cached, shown)
-    return result
-
-
-def stage_started(ctx: RunContext, name: str) -> None:
-    """Say on stderr (unless ``ctx.quiet``) that stage `name` starts computing."""
-    progress.stage_started(name, quiet=ctx.quiet)
-
-
-def stage_done(ctx: RunContext, name: str, t0: float, cached: bool, path: Path | None) -> None:
-    """Record stage `name`, started at ``time.perf_counter()`` `t0`, among the run's stages
-    (the report's provenance table, provenance.json) and say so on stderr."""
-    record = StageRecord(name, time.perf_counter() - t0, cached, path)
-    ctx.records.append(record)
-    progress.stage_done(name, record.seconds, cached, path, quiet=ctx.quiet)
-
-
-#: ``ioctl`` request of a reflink (``FICLONE``, Linux): a copy that shares the file's blocks
-#: until either side is written, on file systems that support it (btrfs, XFS).
-_FICLONE = 0x40049409
-
-
-def _publish(source: Path, target: Path) -> None:
-    """Put the cached `source` at `target`, atomically, as an independent file: a reflink where
-    the file system makes one (no second copy of the blocks: the reduced body is 335 MB at
-    standard fidelity), else a copy.  Never a hard link, which would let an edit of the
-    published file change the cache entry."""
-    import fcntl
-
-    with atomic_path(target) as tmp, open(source, "rb") as src, open(tmp, "wb") as dst:
-        try:
-            fcntl.ioctl(dst.fileno(), _FICLONE, src.fileno())
-        except OSError:  # no reflinks here (ext4, tmpfs, another file system)
-            shutil.copyfileobj(src, dst, 1 << 20)
-
-
-def crankshaft_inputs(engine: Engine) -> dict[str, str]:
-    """Keys of what the finite-element stages read of the engine file, so that editing
-    anything else (a rod length, a pressure) reuses them: ``mesh`` the crankshaft geometry and
-    mesh options, ``modes`` its material, ``reduce`` both and the reduction options (the
-    stages' own settings and upstream keys are added by :func:`_cached`)."""
-    import dataclasses
-
-    shaft = engine.crankshaft
-    material = engine.materials.get("crankshaft")
-    geometry = repr(dataclasses.replace(shaft, reduction=None))
-    return {
-        "mesh": input_key(crankshaft=geometry),
-        "modes": input_key(material=repr(material)),
-        "reduce": input_key(crankshaft=repr(shaft), material=repr(material)),
-    }
-
-
-def _stage(
-    ctx: RunContext,
-    name: str,
-    compute: Callable[[], xr.Dataset],
-    depends: tuple[str, ...] = (),
-    inputs: str | None = None,
-    **settings,
-) -> xr.Dataset:
-    """A stage whose result is a Dataset: cached as NetCDF, copied to ``OUT/<name>.nc``."""
-    ds = _cached(
-        ctx,
-        name,
-        compute,
-        ext="nc",
-        write=write_dataset,
-        read=load_dataset,
-        out_name=f"{name}.nc",
-        depends=depends,
-        inputs=inputs,
-        **settings,
-    )
-    ctx.results[name] = ds
-    return ds
-
-
 def stage_rigid(ctx: RunContext) -> None:
     """Rigid crank train at rated speed (full detail) and over the sweep speeds."""
     if ctx.engine.layout == "opposed-piston":
@@ -209,14 +59,14 @@ def stage_rigid(ctx: RunContext) -> None:
 
     res_deg = math.degrees(ctx.fidelity.resolution)
     rated = ctx.engine.operating.rated_speed
-    _stage(
+    dataset_stage(
         ctx,
         "rigid",
         lambda: rigid_analysis(ctx.engine, rated, res_deg),
         resolution=res_deg,
         speed=rated,
     )
-    _stage(
+    dataset_stage(
         ctx,
         "rigid_sweep",
         lambda: rigid_analysis(ctx.engine, ctx.speeds, res_deg),
@@ -233,8 +83,10 @@ def _stage_opposed(ctx: RunContext) -> None:
     op = ctx.engine.operating
     n = round(2 * math.pi / ctx.fidelity.resolution)
     points = sorted({op.rated_speed, op.max_torque_speed or op.rated_speed})
-    _stage(ctx, "opposed", lambda: opposed_analysis(ctx.engine, points, n=n), n=n, speeds=points)
-    _stage(
+    dataset_stage(
+        ctx, "opposed", lambda: opposed_analysis(ctx.engine, points, n=n), n=n, speeds=points
+    )
+    dataset_stage(
         ctx,
         "opposed_sweep",
         lambda: opposed_analysis(ctx.engine, ctx.speeds, n=n),
@@ -249,7 +101,7 @@ def stage_design(ctx: RunContext) -> None:
         return
     from cranktrain.study.design import run_design_study
 
-    _stage(ctx, "design", lambda: run_design_study(ctx.engine, scheduler=ctx.scheduler))
+    dataset_stage(ctx, "design", lambda: run_design_study(ctx.engine, scheduler=ctx.scheduler))
 
 
 def _torsion_crankshaft(ctx: RunContext):
@@ -280,7 +132,7 @@ def stage_torsion(ctx: RunContext) -> None:
     body, depends = _torsion_crankshaft(ctx)
     speeds = ctx.engine.operating.speed_grid(ctx.fidelity.torsion_step)
     res_deg = math.degrees(ctx.fidelity.resolution)
-    _stage(
+    dataset_stage(
         ctx,
         "torsion",
         lambda: engine_torsion_analysis(ctx.engine, speeds, res_deg, reduced_body=body),
@@ -305,170 +157,13 @@ def stage_m53(ctx: RunContext) -> None:
 
     body, depends = _torsion_crankshaft(ctx)
     res_deg = math.degrees(ctx.fidelity.resolution)
-    _stage(
+    dataset_stage(
         ctx,
         "m53",
         lambda: m53_dataset(e, ctx.speeds, resolution=res_deg, reduced_body=body),
         depends=depends,
         resolution=res_deg,
         speeds=ctx.speeds,
-    )
-
-
-def stage_crankshaft(ctx: RunContext) -> None:
-    """Mesh, free-free modes and Craig-Bampton reduction of the ``[crankshaft]`` section."""
-    e = ctx.engine
-    mat = e.materials.get("crankshaft")
-    if (
-        e.crankshaft is None
-        or mat is None
-        or mat.youngs_modulus is None
-        or mat.poisson_ratio is None
-    ):
-        return
-    from cranktrain.flex.assembly import assemble
-    from cranktrain.flex.footprint import check_fe_memory
-    from cranktrain.geometry.crankshaft import mesh_crankshaft
-    from cranktrain.geometry.mesh import read_mesh, write_mesh
-
-    fid = ctx.fidelity
-    mesh = _cached(
-        ctx,
-        "mesh",
-        lambda: mesh_crankshaft(
-            e.crankshaft,
-            size=fid.mesh_size,
-            fillet_size_factor=fid.fillet_size_factor,
-            field=f"--fidelity {fid.name}",
-        ),
-        ext="msh",
-        write=write_mesh,
-        read=read_mesh,
-        inputs=crankshaft_inputs(e)["mesh"],
-        size=fid.mesh_size,
-        fillet_size_factor=fid.fillet_size_factor,
-    )
-    ctx.objects["mesh"] = mesh
-
-    material = (mat.youngs_modulus, mat.poisson_ratio, mat.density)
-
-    @functools.cache  # shared by modes and reduce
-    def matrices():
-        # the reduction needs a double-precision factor: refuse a mesh too fine for this
-        # machine now, not in an out-of-memory kill later
-        check_fe_memory(
-            mesh.n_nodes, mesh.n_cells, what=f"the crankshaft mesh of --fidelity {fid.name}"
-        )
-        return assemble(mesh, *material)
-
-    from cranktrain.flex.reduction.craig_bampton import rigid_motions
-    from cranktrain.flex.shifted_stiffness import factor_shifted
-
-    factors = []  # the free-free factor K + s M, made once for modes and reduction
-
-    def shifted():
-        if not factors:
-            K, M = matrices()
-            factors.append(
-                factor_shifted(
-                    K,
-                    M,
-                    rigid_motions(mesh.nodes),
-                    what=f"the free-free factor of {K.shape[0]:,} DOF",
-                )
-            )
-        return factors[0]
-
-    def release():
-        while factors:
-            factors.pop().free()
-
-    try:
-        _crankshaft_stages(ctx, mesh, material, matrices, shifted, release)
-    finally:
-        release()
-
-
-def _crankshaft_stages(ctx: RunContext, mesh, material, matrices, shifted, release) -> None:
-    """Modes and reduction of the meshed crankshaft on one shared free-free factor
-    (``shifted()`` makes it when first needed, ``release()`` frees it)."""
-    from cranktrain.flex.modal import modal_analysis, modes_dataset, modes_from_dataset
-
-    e, fid = ctx.engine, ctx.fidelity
-    ds = _stage(
-        ctx,
-        "modes",
-        lambda: modes_dataset(
-            modal_analysis(mesh, *material, fid.n_modes, matrices=matrices(), shifted=shifted()),
-            mesh,
-        ),
-        depends=("mesh",),
-        inputs=crankshaft_inputs(e)["modes"],
-        n_modes=fid.n_modes,
-    )
-    ctx.objects["modes"] = modes_from_dataset(ds)
-
-    from cranktrain.flex.reduction.craig_bampton import ModalDamping
-    from cranktrain.flex.reduction.crankshaft_body import reduce_crankshaft
-    from cranktrain.flex.reduction.crankshaft_interfaces import (
-        bearing_load_options,
-        crankshaft_interfaces,
-    )
-    from cranktrain.flex.reduction.rbody_file import read_reduced_body, write_reduced_body
-
-    # the engine file's [crankshaft.reduction]: load path (bearing pressure on averaging
-    # spiders by default), spiders and modal damping (a sweep over an undamped body answers at
-    # a resonance with whatever amplitude the speed grid happens to give;
-    # docs/reduced-body.md)
-    options = e.crankshaft.reduction
-    interfaces = crankshaft_interfaces(mesh, options.spider_map, e.crankshaft)
-    bearing_load_options(interfaces, options)  # a load path the spiders cannot carry: now
-    # recovery arrays in single precision: half the file and the workers' memory, 6e-8 rounding
-    # of the recovered stress
-    precision = "single"
-    shared = all(i.kind == "average" for i in interfaces)
-    if not shared:  # a rigid spider: the reduction factorises its own matrix
-        release()
-
-    def reduce():
-        K, M = matrices()
-        return reduce_crankshaft(
-            mesh,
-            K,
-            M,
-            interfaces,
-            e.materials["crankshaft"],
-            options,
-            n_modes=fid.n_modes,
-            damping=ModalDamping(ratio=options.damping) if options.damping else None,
-            provenance={
-                "engine": e.name,
-                "engine_sha256": e.source_hash,
-                "software": f"cranktrain {__version__}",
-                "fidelity": fid.name,
-            },
-            precision=precision,
-            shifted=shifted() if shared else None,
-        )
-
-    ctx.objects["reduced_body"] = _cached(
-        ctx,
-        "reduce",
-        reduce,
-        ext="rbody.h5",
-        write=write_reduced_body,
-        read=read_reduced_body,
-        out_name="crankshaft.rbody.h5",
-        depends=("mesh",),
-        inputs=crankshaft_inputs(e)["reduce"],
-        n_modes=fid.n_modes,
-        spider=sorted(options.spider_map.items()),
-        damping=options.damping,
-        precision=precision,
-        load=options.load,
-        bearing=[options.bearing_arc, options.bearing_profile, options.bearing_harmonics],
-        # the reduction's construction (shared shifted factor, bearing-load patterns)
-        method=2,
     )
 
 
@@ -481,7 +176,7 @@ def stage_fillet_convergence(ctx: RunContext) -> None:
         return
     from cranktrain.durability.fillet_error import fillet_convergence, fillet_levels
 
-    _stage(
+    dataset_stage(
         ctx,
         "fillet_convergence",
         lambda: fillet_convergence(
@@ -499,30 +194,26 @@ def stage_fillet_convergence(ctx: RunContext) -> None:
 
 def stage_durability(ctx: RunContext) -> None:
     """Flexible dynamics at rated speed, then the durability sweep: steady state, fillet stresses
-    and fatigue safety factor at every speed, on Dask (per-speed files: resumable)."""
+    and fatigue safety factor at every speed, on Dask (per-speed files: resumable;
+    :mod:`cranktrain.study.durability_stage`)."""
     if "reduced_body" not in ctx.objects:
         return
     from cranktrain.durability.engine_fatigue import fatigue_settings
-    from cranktrain.durability.verdict import critical_speed_index, sweep_verdict
-    from cranktrain.study.durability_sweep import RESULT_LAYOUT, speed_durability
-    from cranktrain.study.parallel import dask_client
-    from cranktrain.study.sweep import run_sweep, speed_file, trusted
+    from cranktrain.study.durability_stage import (
+        STRESS_SNAPSHOTS,
+        durability_sweep,
+        rated_dynamics,
+        sweep_folder,
+    )
 
     e, fid = ctx.engine, ctx.fidelity
     fatigue = fatigue_settings(e)  # a bad [durability] input fails here, before the sweep
     n_angles = round(e.cycle_angle / fid.resolution)
     rbody = str(ctx.store.path("reduce", ctx.keys["reduce"], "rbody.h5"))
-    task = functools.partial(
-        speed_durability,
-        engine_path=e.source_path,
-        rbody_path=rbody,
-        harmonics=fid.harmonics,
-        n_angles=n_angles,
-    )
-    _stage(
+    dataset_stage(
         ctx,
         "dynamics",
-        lambda: _rated_dynamics(ctx, rbody),
+        lambda: rated_dynamics(e, rbody, harmonics=fid.harmonics, resolution=fid.resolution),
         depends=("reduce",),
         harmonics=fid.harmonics,
         n_angles=n_angles,
@@ -531,173 +222,33 @@ def stage_durability(ctx: RunContext) -> None:
     speeds = (
         sweep_speeds(e, fid, fid.durability_step) if ctx.speeds_given is None else ctx.speeds_given
     )
-    folder = ctx.store.root / (
-        "durability-"
-        + input_key(
-            engine=e.inputs_hash,
-            upstream=ctx.keys["reduce"],
-            harmonics=fid.harmonics,
-            n_angles=n_angles,
-            fatigue=fatigue.key(),
-            layout=RESULT_LAYOUT,
-        )
+    folder = sweep_folder(
+        ctx.store.root,
+        e,
+        ctx.keys["reduce"],
+        harmonics=fid.harmonics,
+        n_angles=n_angles,
+        fatigue=fatigue,
     )
     t0 = time.perf_counter()
-    todo = sum(not trusted(speed_file(folder, "sweep", s)) for s in speeds)  # damaged: redone
-    if todo:
-        stage_started(ctx, "durability")
-    sweep = functools.partial(
-        run_sweep, task, speeds, folder, quiet=ctx.quiet, desc="durability sweep", unit="speeds"
-    )
-    if todo > 1:
-        with dask_client(ctx.scheduler) as client:
-            ds = sweep(client=client)
-    else:
-        ds = sweep()
-    ds = ds.assign_coords(
-        speed_rpm=(
-            "speed",
-            ds["speed"].values * 30 / math.pi,
-            {"units": "rpm", "long_name": "crank speed"},
-        )
-    )
-    _warn_undamped_resonances(ds)
-    ds.attrs.update(_safety_factor_error(ctx, ds, critical_speed_index(ds)))
-    verdict = sweep_verdict(ds, e.criteria.min_safety_factor)
-    ds.attrs.update(
-        engine=e.name,
-        **fatigue.attrs(),  # S-N curve, factors, survival, cycles, correction, stress measure
-        min_safety_factor_required=e.criteria.min_safety_factor or float("nan"),
-        min_safety_factor=verdict.safety_factor,
-        min_safety_factor_error=verdict.error,
-        verdict=verdict.state,
+    ds, cached = durability_sweep(
+        e,
+        rbody,
+        speeds,
+        folder,
+        harmonics=fid.harmonics,
+        n_angles=n_angles,
+        node_sets=ctx.objects["mesh"].node_sets,
+        fillet_convergence=ctx.results.get("fillet_convergence"),
+        scheduler=ctx.scheduler,
+        quiet=ctx.quiet,
+        started=lambda: stage_started(ctx, "durability"),
+        fatigue=fatigue,
     )
     out = ctx.out_dir / "durability.nc"
     write_dataset(ds, out)
     ctx.results["durability"] = ds
-    stage_done(ctx, "durability", t0, todo == 0, out)
-
-
-def _safety_factor_error(ctx: RunContext, ds: xr.Dataset, k: int) -> dict:
-    """The discretisation-error estimate of the minimum safety factor (speed `k` of the sweep
-    `ds`): the safety factor times the relative error of its fillet kind's stress from the
-    fillet convergence stage; NaN without that stage (the verdict is then NOT CONVERGED)."""
-    from cranktrain.durability.fillet_error import fillet_kind, safety_factor_levels
-
-    conv = ctx.results.get("fillet_convergence")
-    kind = fillet_kind(int(ds["critical_node"][k]), ctx.objects["mesh"].node_sets)
-    sf = float(ds["min_safety_factor"][k])
-    relative, levels = math.nan, {}
-    if conv is not None and kind is not None:
-        relative = float(conv.attrs[f"relative_error_{kind}"])
-        levels = {f"min_{n}": v for n, v in safety_factor_levels(conv, kind, sf).items()}
-        levels["fillet_size_factors"] = [float(f) for f in conv["fillet_size_factor"].values]
-    return {
-        "critical_fillet": kind or "unknown",
-        "fillet_stress_relative_error": relative,
-        "min_safety_factor_error": sf * relative,
-        **levels,
-    }
-
-
-def _warn_undamped_resonances(ds: xr.Dataset) -> None:
-    """One :class:`~cranktrain.durability.resonance.ResonanceWarning` for the speeds whose
-    response an undamped mode dominates (the workers' own warnings stay in the workers)."""
-    if "resonant" not in ds:
-        return
-    bad = ds["resonant"].values.astype(bool) & (ds["resonance_damping_ratio"].values < 1e-6)
-    if bad.any():
-        import warnings
-
-        from cranktrain.durability.resonance import ResonanceWarning
-
-        rpm = ", ".join(f"{r:.0f}" for r in ds["speed_rpm"].values[bad])
-        warnings.warn(
-            f"durability sweep: undamped resonance at {rpm} rpm; the safety factors there are "
-            "set by the speed grid, not by the engine; give [crankshaft.reduction] damping",
-            ResonanceWarning,
-            stacklevel=2,
-        )
-
-
-def _rated_dynamics(ctx: RunContext, rbody: str) -> xr.Dataset:
-    """Steady-state flexible crank train at rated speed with the hot-spot stress history."""
-    from cranktrain.dynamics.multibody.engine_model import crank_train_model
-    from cranktrain.dynamics.multibody.outputs import dynamics_dataset
-    from cranktrain.dynamics.multibody.steady_state import periodic_steady_state
-    from cranktrain.dynamics.multibody.stress_recovery import bearing_weights, stress_dataset
-    from cranktrain.study.durability_sweep import _body
-
-    e = ctx.engine
-    body, _ = _body(rbody)
-    w = e.operating.rated_speed
-    model = crank_train_model(
-        e, body, w, drive="flywheel" if "flywheel" in body.reference_names else "flange"
-    )
-    ss = periodic_steady_state(model, cycle_angle=e.cycle_angle, harmonics=ctx.fidelity.harmonics)
-    n = round(e.cycle_angle / ctx.fidelity.resolution)
-    t = (e.cycle_angle / w) * np.arange(n) / n
-    q, qd, qdd = ss.sample(t)
-    ds = dynamics_dataset(model, t, q, qd, qdd, method="steady", extra={"harmonics": ss.harmonics})
-    angle = ds["crank_angle"]
-    ds = ds.assign_coords(
-        crank_angle=(
-            "crank_angle",
-            np.mod(angle.values, math.degrees(e.cycle_angle)),
-            angle.attrs,  # units and meaning unchanged by the wrap into one cycle
-        )
-    )
-    weights = bearing_weights(model, t, q, qd, qdd)
-    st = stress_dataset(body, q, ds["crank_angle"].values, weights=weights)
-    ds = ds.merge(st[["hot_spot_stress", "hot_spot_von_mises"]]).assign_attrs(
-        hot_spot_node=st.attrs["hot_spot_node"]
-    )
-    return ds.merge(_stress_field(body, q, weights, st))
-
-
-#: Crank angles, besides the hot spot's, at which the pipeline keeps the stress field of every
-#: stress node (for ``OUT/stress.vtu``): this many, evenly spread over the engine cycle.
-STRESS_SNAPSHOTS = 4
-
-
-def _stress_field(body, q: np.ndarray, weights: np.ndarray | None, st: xr.Dataset) -> xr.Dataset:
-    """Stress tensors (float32) at every stress node at the hot-spot crank angle (the angle of
-    the hot spot's largest von Mises stress, first snapshot) and at :data:`STRESS_SNAPSHOTS`
-    evenly spread angles, and the cycle maximum of von Mises at every stress node."""
-    from cranktrain.dynamics.multibody.stress_recovery import stress_history
-
-    n = st.sizes["crank_angle"]
-    hot = int(np.argmax(st["hot_spot_von_mises"].values))
-    even = [int(i) for i in np.arange(STRESS_SNAPSHOTS) * n // STRESS_SNAPSHOTS if i != hot]
-    idx = np.array([hot, *even])
-    tensor = stress_history(body, q[idx], weights=None if weights is None else weights[idx]).astype(
-        np.float32
-    )  # (stress_node, 6, snapshot)
-    return xr.Dataset(
-        {
-            "stress_field": (
-                ("stress_node", "component", "snapshot"),
-                tensor,
-                {
-                    "units": "Pa",
-                    "long_name": "stress tensor at every stress node (Voigt, crank-fixed axes)",
-                },
-            ),
-            "von_mises_max": (
-                ("stress_node",),
-                st["von_mises"].values.max(axis=1),
-                {"units": "Pa", "long_name": "largest von Mises stress over the cycle"},
-            ),
-        },
-        coords={
-            "stress_node": st["stress_node"],  # with its units and meaning
-            "snapshot_angle": (
-                "snapshot",
-                st["crank_angle"].values[idx],
-                {"units": "deg", "long_name": "crank angle of the snapshot (first: hot spot)"},
-            ),
-        },
-    )
+    stage_done(ctx, "durability", t0, cached, out)
 
 
 STAGES: list[tuple[str, Callable[[RunContext], None]]] = [
@@ -718,6 +269,7 @@ def run_pipeline(
     *,
     fidelity: str = "draft",
     speeds=None,
+    modes: int | None = None,
     scheduler: str | None = None,
     quiet: bool = False,
     lock: bool = True,
@@ -733,6 +285,9 @@ def run_pipeline(
     fidelity : {"draft", "standard", "fine"}
     speeds : array_like, optional
         Sweep speeds [rad/s]; default: the engine's operating range (see :func:`sweep_speeds`).
+    modes : int, optional
+        Number of modes (``--modes``) over the engine file's and the fidelity's
+        (:func:`~cranktrain.flex.crankshaft_fe.mode_count`).
     scheduler : str, optional
         Address of a Dask scheduler for the sweeps; default: a local cluster.
     lock : bool
@@ -748,15 +303,18 @@ def run_pipeline(
                 out_dir,
                 fidelity=fidelity,
                 speeds=speeds,
+                modes=modes,
                 scheduler=scheduler,
                 quiet=quiet,
                 lock=False,
             )
     from cranktrain.errors import CranktrainError
+    from cranktrain.flex.crankshaft_fe import mode_count
 
     if fidelity not in FIDELITIES:
         raise CranktrainError(f"--fidelity: {fidelity!r} is not one of {', '.join(FIDELITIES)}")
-    fid = FIDELITIES[fidelity]
+    # the fidelity preset with the engine file's and the command line's settings over it
+    fid = replace(FIDELITIES[fidelity], n_modes=mode_count(modes, engine, FIDELITIES[fidelity]))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     store.remove_stale_parts(out, older_than=time.time())
