@@ -116,7 +116,7 @@ def test_vogel_viscosity_through_three_points(engine_dict):
                 "oil_temperature": "110 degC",
             },
             True,
-            r"^bearings\.oil_viscosity_temperatures: give a temperature",
+            r"^bearings\.oil_viscosity_temperatures\[2\]: give a temperature",
         ),
         (
             {"clearance": "25 um", "oil_viscosity": "-7 mPa s"},

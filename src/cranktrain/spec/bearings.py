@@ -80,9 +80,10 @@ def vogel_viscosity(temperatures, viscosities, temperature: float, field: str) -
     return m2 * math.exp(b * (1 / (temperature - c) - 1 / (t2 - c)))
 
 
-def _temperature(table: Table, key: str, raw) -> float:
-    """A temperature [K]: ``"120 degC"`` (or ``°C``) or a quantity in kelvin."""
-    f = table.field(key)
+def _temperature(table: Table, key: str, raw, index: int | None = None) -> float:
+    """A temperature [K]: ``"120 degC"`` (or ``°C``) or a quantity in kelvin; `index`: its
+    place in the list `key` (named in errors)."""
+    f = table.field(key) if index is None else f"{table.field(key)}[{index}]"
     if isinstance(raw, str):
         text = raw.strip()
         for suffix in ("degC", "°C"):
@@ -179,7 +180,9 @@ def parse(table: Table, engine, crankshaft=None) -> BearingsSpec:
                 f"{table.field('oil_viscosity')}: a list needs three values and three "
                 "oil_viscosity_temperatures (Vogel's law)"
             )
-        temps_k = [_temperature(table, "oil_viscosity_temperatures", t) for t in temps]
+        temps_k = [
+            _temperature(table, "oil_viscosity_temperatures", t, i) for i, t in enumerate(temps)
+        ]
         t_raw = table.string("oil_temperature", None)
         if t_raw is None:
             raise EngineSpecError(f"{table.field('oil_temperature')}: required with a list")
