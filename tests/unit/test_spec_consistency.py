@@ -239,3 +239,19 @@ def test_counterweight_far_from_the_crankshaft(engine_dict):
     )
     engine_dict["counterweight"][2]["position"] = "300 mm"  # on the flywheel: possible
     parse_engine(engine_dict)
+
+
+# ---------------------------------------------------------------- per-cylinder pressure scale
+def test_combustion_scale_per_cylinder_and_in_defaults(engine_dict):
+    d = copy.deepcopy(engine_dict)
+    d["cylinder"][1]["combustion_scale"] = 0.95
+    assert [c.combustion_scale for c in parse_engine(d).cylinders] == [1.0, 0.95, 1.0]
+    d["defaults"]["combustion_scale"] = 0.8  # every cylinder but the one that says otherwise
+    assert [c.combustion_scale for c in parse_engine(d).cylinders] == [0.8, 0.95, 0.8]
+
+
+@pytest.mark.parametrize(("value", "fragment"), [(-0.1, "below"), (2.5, "above"), ("x", "")])
+def test_combustion_scale_out_of_range_is_one_line(engine_dict, value, fragment):
+    engine_dict["cylinder"][0]["combustion_scale"] = value
+    msg = _err(engine_dict, EngineSpecError)
+    assert msg.startswith("cylinder[1].combustion_scale: ") and fragment in msg, msg

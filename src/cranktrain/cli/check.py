@@ -55,6 +55,13 @@ def summary_lines(engine) -> list[str]:
     angles = [fa[i] for i in order] + [engine.cycle_angle]
     intervals = [math.degrees(b - a) for a, b in itertools.pairwise(angles)]
     lines += ["", "firing intervals [deg]  " + ", ".join(f"{x:.1f}" for x in intervals)]
+    scaled = [c for c in engine.cylinders if c.combustion_scale != 1.0]
+    if scaled:
+        lines.append(
+            "combustion scale        "
+            + ", ".join(f"cylinder {c.index} {c.combustion_scale:g}" for c in scaled)
+            + " (pressure rise over the motored trace)"
+        )
     lines.append(
         "(m_rec: piston group + rod small-end share; m_rot: throw unbalance + rod big-end share)"
     )

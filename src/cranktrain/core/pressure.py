@@ -482,6 +482,9 @@ def cylinder_pressure(
         Periodic resampling of CSV traces.
     motored : bool
         The cylinder misfires: its motored pressure (:func:`motored_source_pressure`).
+        Otherwise a cylinder whose ``combustion_scale`` ``s`` is not 1 has
+        ``p_motored + s (p - p_motored)``: its pressure rise over the motored trace scaled
+        (cylinder-to-cylinder variation, a weak cylinder; ``s = 0`` is the misfire).
 
     Returns
     -------
@@ -503,6 +506,11 @@ def cylinder_pressure(
     used = np.nonzero(np.any(weights != 0.0, axis=0))[0]
     source = motored_source_pressure if motored else source_pressure
     values = np.stack([source(engine, cyl, points[j].source, alpha, method) for j in used])
+    if not motored and cyl.combustion_scale != 1.0:
+        base = np.stack(
+            [motored_source_pressure(engine, cyl, points[j].source, alpha, method) for j in used]
+        )
+        values = base + cyl.combustion_scale * (values - base)
     out = np.tensordot(weights[:, used], values, axes=(1, 0))
     return out[0] if np.ndim(speed) == 0 else out
 

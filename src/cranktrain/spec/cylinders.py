@@ -33,7 +33,7 @@ _PISTON_KEYS = (
     "name",
     "linkage",
 )
-_CYLINDER_KEYS = ("bore", "compression_ratio", "position", "firing_angle")
+_CYLINDER_KEYS = ("bore", "compression_ratio", "position", "firing_angle", "combustion_scale")
 
 
 class _Merged(Table):
@@ -62,6 +62,7 @@ def parse_cylinder(ct: Table, defaults: Table, i: int, pitch: float, layout: str
         )
     position = cyl.quantity("position", "length", i * pitch, **bounds("position"))
     firing = cyl.quantity("firing_angle", "angle", None, minimum=-4 * math.pi, maximum=4 * math.pi)
+    scale = cyl.number("combustion_scale", 1.0, **bounds("combustion_scale"))
     if layout == "opposed-piston":
         piston_tables = ct.tables("piston")
         if len(piston_tables) != 2:
@@ -88,6 +89,7 @@ def parse_cylinder(ct: Table, defaults: Table, i: int, pitch: float, layout: str
         position=position,
         firing_angle=firing if firing is not None else math.nan,
         pistons=pistons,
+        combustion_scale=scale,
     )
     return c
 

@@ -116,7 +116,9 @@ class Piston:
 class Cylinder:
     """A cylinder [SI]: bore, compression ratio, axial position of its centre line along the
     crankshaft [m], firing angle (crank angle of its firing TDC) [rad],
-    and its piston(s) (one, or two for an opposed-piston cylinder)."""
+    and its piston(s) (one, or two for an opposed-piston cylinder).  ``combustion_scale``
+    scales its pressure rise over its motored trace (1: the engine file's pressure, 0: a
+    misfire; :func:`cranktrain.core.pressure.cylinder_pressure`)."""
 
     index: int
     bore: float
@@ -124,6 +126,7 @@ class Cylinder:
     position: float
     firing_angle: float
     pistons: tuple[Piston, ...]
+    combustion_scale: float = 1.0
 
     @property
     def axis_angle(self) -> float:

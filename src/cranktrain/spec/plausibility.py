@@ -41,6 +41,7 @@ LIMITS: dict[str, tuple[float | None, float | None]] = {
     "crank_radius": (5e-4, 2.5),
     "rod_length": (1e-3, 10.0),
     "compression_ratio": (1.0, 100.0),
+    "combustion_scale": (0.0, 2.0),  # a cylinder's pressure rise over its motored trace [-]
     "mass": (0.0, 1e5),  # pistons, pins, rods, rotating and counterweight masses [kg]
     "rod_inertia": (0.0, 1e6),
     "inertia": (0.0, 1e7),  # flywheel and crankshaft [kg m^2]
