@@ -8,13 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from cranktrain.core.pressure import (
-    PressureTrace,
-    cylinder_pressure,
-    gas_pressure_traces,
-    resample_periodic,
-    speed_weights,
-)
+from cranktrain.core.pressure import cylinder_pressure, gas_pressure_traces, speed_weights
+from cranktrain.core.pressure_trace import PressureTrace, resample_periodic
 from cranktrain.spec import load_engine
 from cranktrain.spec.engine import GaussianModel, OperatingPoint
 

@@ -10,7 +10,7 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from cranktrain.core.pressure import read_pressure_csv
+from cranktrain.core.pressure_trace import read_pressure_csv
 from cranktrain.errors import PressureDataError
 
 _cell = st.one_of(

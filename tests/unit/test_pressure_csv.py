@@ -9,13 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cranktrain.core.pressure import (
-    PressureTrace,
-    cylinder_pressure,
-    read_pressure_csv,
-    source_pressure,
-    write_pressure_csv,
-)
+from cranktrain.core.pressure import cylinder_pressure, source_pressure
+from cranktrain.core.pressure_trace import PressureTrace, read_pressure_csv, write_pressure_csv
 from cranktrain.errors import EngineSpecError, PressureDataError
 from cranktrain.spec import load_engine, parse_engine
 

@@ -237,7 +237,7 @@ class GaussianModel:
 class CsvTrace:
     """A measured trace: path (absolute), pressure unit factor to Pa, angle column in degrees
     relative to firing TDC, absolute pressure column, decimal separator (``"."``, ``","`` or
-    None: detected from the file, see :func:`cranktrain.core.pressure.read_pressure_csv`)."""
+    None: detected from the file, see :func:`cranktrain.core.pressure_trace.read_pressure_csv`)."""
 
     path: str
     pressure_scale: float

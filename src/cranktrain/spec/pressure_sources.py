@@ -153,7 +153,7 @@ def _parse_csv(t: Table, base_dir: Path, cycle_angle: float = 4 * math.pi) -> Cs
         decimal=_csv_value(t, "decimal", base_dir),
     )
     # read it once now so that a bad file is reported before any analysis runs
-    from cranktrain.core.pressure import read_pressure_csv
+    from cranktrain.core.pressure_trace import read_pressure_csv
     from cranktrain.errors import PressureDataError
 
     try:
