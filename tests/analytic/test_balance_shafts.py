@@ -35,12 +35,8 @@ import re
 import numpy as np
 import pytest
 
-from cranktrain.core.balance import (
-    balance_shaft_bearing_loads,
-    balance_summary,
-    rotating_components,
-    size_balance_shaft,
-)
+from cranktrain.core.balance import balance_shaft_bearing_loads, balance_summary
+from cranktrain.core.balance_shaft_sizing import rotating_components, size_balance_shaft
 from cranktrain.spec import example_path, load_engine
 from cranktrain.spec.engine import BalanceShaft, EccentricMass
 from rigid_support import make_engine

@@ -55,12 +55,8 @@ def run(args) -> int:
     import math
 
     from cranktrain.cli.common import parse_length_with_unit, parse_speed
-    from cranktrain.core.balance import (
-        BALANCE_RTOL,
-        balance_scales,
-        rotating_components,
-        size_balance_shaft,
-    )
+    from cranktrain.core.balance import BALANCE_RTOL, balance_scales
+    from cranktrain.core.balance_shaft_sizing import rotating_components, size_balance_shaft
     from cranktrain.errors import EngineSpecError
     from cranktrain.spec import load_engine
     from cranktrain.spec.balance_shaft import check_shaft_position
