@@ -59,7 +59,7 @@ def test_safety_factor_is_carried_inversely_to_the_governing_factor():
 
 
 def test_report_row_says_when_the_levels_oscillate():
-    from cranktrain.report.job_report import fillet_refinement_row
+    from cranktrain.report.summary import fillet_refinement_row
 
     attrs = {
         "min_safety_factor_by_level": [2.425, 2.153, 2.211],

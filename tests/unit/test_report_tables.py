@@ -57,7 +57,7 @@ def test_summary_bearing_load_comes_from_the_most_detailed_model(rigid, engine):
 
     import numpy as np
 
-    from cranktrain.report.job_report import main_bearing_summary
+    from cranktrain.report.summary import main_bearing_summary
 
     rigid_max = float(np.hypot(rigid["main_bearing_force_x"], rigid["main_bearing_force_y"]).max())
     ctx = types.SimpleNamespace(results={"rigid": rigid})
@@ -76,7 +76,7 @@ def test_summary_bearing_load_comes_from_the_most_detailed_model(rigid, engine):
 def test_verdict_assumptions_name_what_moves_the_safety_factor(engine):
     import types
 
-    from cranktrain.report.job_report import verdict_assumptions
+    from cranktrain.report.summary import verdict_assumptions
     from cranktrain.study.fidelity import FIDELITIES
 
     dur = xr.Dataset(

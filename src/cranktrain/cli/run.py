@@ -174,7 +174,7 @@ def run(args) -> int:
     # the stages' lines are on stderr already, each printed as the stage ended
     if not args.quiet and "durability" in ctx.results:
         print("\n".join(fatigue_lines(ctx.engine)), file=sys.stderr)
-        from cranktrain.report.job_report import fatigue_summary_row, fillet_refinement_row
+        from cranktrain.report.summary import fatigue_summary_row, fillet_refinement_row
 
         dur = ctx.results["durability"]
         rows = [fatigue_summary_row(dur, ctx.engine.criteria), fillet_refinement_row(dur)]
