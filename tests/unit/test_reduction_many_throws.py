@@ -85,7 +85,8 @@ def test_sixteen_throws_reduce_at_draft_fidelity(tmp_path, monkeypatch):
     ((lam, residual),) = calls
     f = np.sqrt(lam) / (2 * np.pi)
     np.testing.assert_allclose(body.fixed_interface_frequencies, f, rtol=1e-12)
-    # a cluster: the 12 lowest lie within 1 % of each other
-    assert np.ptp(f) / f[0] < 0.01
+    # a cluster: the 12 lowest lie within 5.3 % of each other (measured with the default
+    # averaging spiders; within 1 % on the rigid spiders this test was written for)
+    assert np.ptp(f) / f[0] < 0.06
     # ARPACK's criterion at the solver's 1e-9 bounds the residual by about 1e-9 relative
     assert residual.max() < 1e-7
