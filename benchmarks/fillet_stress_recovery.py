@@ -65,13 +65,11 @@ import numpy as np
 
 from cranktrain.flex.convergence import grid_convergence_index
 from cranktrain.flex.stress import boundary_node_ids, nodal_stress
-from cranktrain.flex.surface_load import _tri6, boundary_faces
+from cranktrain.flex.surface_stress import membrane_stress
 from cranktrain.geometry.tet10 import TET10_EDGES, shape_functions, shape_gradients, tet_rule
 
 RECOVERIES = ("nodal", "membrane", "spr", "spr2", "fit")
 VOIGT = ((0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1))
-#: The six nodes (c0, c1, c2, m01, m12, m02) of a 6-node face in its (ξ, η).
-FACE_POINTS = ((0, 0), (1, 0), (0, 1), (0.5, 0), (0.5, 0.5), (0, 0.5))
 
 
 def tensors(s):
@@ -107,29 +105,9 @@ def element_stress(nodes, cells, u, E, nu, elems, points):
 
 
 def membrane(nodes, cells, u, E, nu, ids):
-    """Membrane-coating stress (len(ids), 6, k) at boundary nodes `ids` (module docstring)."""
-    n, k = len(nodes), u.shape[1]
-    faces = boundary_faces(cells, np.arange(n), n)
-    where = np.full(n, -1)
-    where[ids] = np.arange(len(ids))
-    faces = faces[(where[faces] >= 0).any(axis=1)]
-    d = np.array([np.stack(_tri6(*p)[1:], axis=1) for p in FACE_POINTS])  # (p, a, 2)
-    x, ue = nodes[faces], u.reshape(-1, 3, k)[faces]
-    a = np.einsum("paj,fai->fpij", d, x)  # tangent vectors as columns (f, p, 3, 2)
-    dual = np.einsum("fpij,fpjk->fpik", a, np.linalg.inv(np.einsum("fpij,fpik->fpjk", a, a)))
-    grad = np.einsum("paj,faiz,fpmj->fpimz", d, ue, dual)  # tangential du_i/dx_m
-    normal = np.cross(a[..., 0], a[..., 1])
-    area = np.linalg.norm(normal, axis=-1)
-    normal /= area[..., None]
-    P = np.eye(3) - normal[..., :, None] * normal[..., None, :]
-    eps = np.einsum("fpij,fpjlz,fplm->fpimz", P, 0.5 * (grad + grad.transpose(0, 1, 3, 2, 4)), P)
-    tr = np.einsum("fpiiz->fpz", eps)
-    sig = E / (1 + nu) * (eps + nu / (1 - nu) * tr[:, :, None, None, :] * P[..., None])
-    rows = where[faces].ravel()
-    ok = rows >= 0
-    out = np.zeros((len(ids), 6, k))
-    np.add.at(out, rows[ok], (voigt(sig) * area[..., None, None]).reshape(-1, 6, k)[ok])
-    return out / np.bincount(rows[ok], area.ravel()[ok], len(ids))[:, None, None]
+    """Membrane-coating stress (len(ids), 6, k) at boundary nodes `ids`: the package's
+    (:func:`cranktrain.flex.surface_stress.membrane_stress`)."""
+    return membrane_stress(nodes, cells, u, E, nu, ids)
 
 
 def _quadratic(x):

@@ -230,3 +230,22 @@ def test_m53_bad_scf_files_one_line(scf_files, tmp_path, capsys):
         assert main(["m53", *argv, "--speed", "3800"]) == 2, argv
         line = _one_error_line(capsys)
         assert line.startswith("cranktrain m53: error: ") and fragment in line, line
+
+
+def test_scf_membrane_recovery(scf_files, tmp_path):
+    """``--recovery membrane`` reads the fillet stress from the surface strain (plane stress,
+    ``cranktrain.flex.surface_stress``): stated in the file; the torsion factors, where the
+    fillet stress is shear in the surface, agree with nodal averaging to 1.5 % on this coarse
+    mesh (the stepped shaft of docs/fatigue.md: 1.361 against 1.362), the bending ones differ
+    by what the nodal average's normal derivative adds (12 % higher with the membrane here)."""
+    folder, _ = scf_files
+    out = tmp_path / "membrane.nc"
+    assert (
+        main(["scf", "three-cylinder", *COARSE, "--recovery", "membrane", "-q", "-o", str(out)])
+        == 0
+    )
+    mem, nodal = read_scf(out), read_scf(folder / "scf.nc")
+    assert xr.load_dataset(out, engine="h5netcdf").attrs["recovery"] == "membrane"
+    for f in ("alpha_T", "beta_T"):
+        np.testing.assert_allclose(mem["fe"].sel(factor=f), nodal["fe"].sel(factor=f), rtol=0.015)
+    assert np.all(np.isfinite(mem["fe"].values))

@@ -59,6 +59,14 @@ def register(sub):
         "(e.g. min_safety_factor of a run's durability.nc), carried to every level and to the "
         "Richardson limit of each fillet kind",
     )
+    p.add_argument(
+        "--recovery",
+        choices=("nodal", "membrane"),
+        default="nodal",
+        help="with --fillet-size-factors: fillet surface stress: nodal averaging (as `cranktrain run`) or a membrane "
+        "coating, plane stress from the surface strain, which scatters less from mesh to mesh "
+        "(docs/fatigue.md; default nodal)",
+    )
     add_modes_argument(p, minimum=7, short=True)
     p.add_argument(
         "-o",
@@ -143,12 +151,19 @@ def run_fillets(args) -> int:
     if engine.crankshaft is None:
         raise EngineSpecError("the engine file has no [crankshaft] section")
     size = parse_length(args.size, "--size") or engine.crankshaft.mesh.size
-    ds = fillet_convergence(engine, size=size, factors=args.fillet_size_factors, quiet=args.quiet)
+    ds = fillet_convergence(
+        engine,
+        size=size,
+        factors=args.fillet_size_factors,
+        recovery=args.recovery,
+        quiet=args.quiet,
+    )
     ds.attrs["engine"] = engine.name
     write_dataset(ds, args.output)
     levels = ds["fillet_size_factor"].values
     print(
-        f"fillet stress concentration factors, global size {size * 1e3:.3g} mm "
+        f"fillet stress concentration factors ({args.recovery} recovery), global size "
+        f"{size * 1e3:.3g} mm "
         f"(bay nodes {', '.join(str(int(n)) for n in ds['nodes'].values)})"
     )
     print(

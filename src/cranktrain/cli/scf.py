@@ -49,6 +49,14 @@ def register(sub):
         "(default: a third of the thinnest web)",
     )
     p.add_argument(
+        "--recovery",
+        choices=("nodal", "membrane"),
+        default="nodal",
+        help="fillet surface stress: nodal averaging (as `cranktrain run`) or a membrane "
+        "coating, plane stress from the surface strain, which scatters less from mesh to mesh "
+        "(docs/fatigue.md; default nodal)",
+    )
+    p.add_argument(
         "--throw",
         type=bounded(int, 1),
         metavar="N",
@@ -76,11 +84,14 @@ def run(args) -> int:
         throw=args.throw,
         size=size,
         fillet_size_factor=args.fillet_size_factor,
+        recovery=args.recovery,
         progress=lambda m: say(f"meshing and solving the {m} ..."),
     )
     print(f"Fillet SCFs of {engine.name}: finite elements (UR M53 App. III) vs UR M53 formulas")
     for line in format_scf_table(results):
         print(line)
-    path = write_dataset(scf_dataset(results, engine.name), args.output)
+    ds = scf_dataset(results, engine.name)
+    ds.attrs["recovery"] = args.recovery
+    path = write_dataset(ds, args.output)
     print(f"wrote {path}")
     return 0

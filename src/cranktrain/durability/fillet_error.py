@@ -62,12 +62,20 @@ def fillet_levels(fillet_size_factor: float) -> list[float]:
 
 
 def fillet_convergence(
-    engine, *, size: float, factors, at: float | None = None, quiet: bool = True
+    engine,
+    *,
+    size: float,
+    factors,
+    at: float | None = None,
+    recovery: str = "nodal",
+    quiet: bool = True,
 ):
     """Fillet stress concentration factors of every crank bay with fillets meshed at each of
     `factors` (fractions of the fillet radius, coarse to fine; the pipeline's are
     :func:`fillet_levels`), global element size `size` [m], and their error at the level
-    `at` (one of `factors`, default the finest), as an :class:`xarray.Dataset`.
+    `at` (one of `factors`, default the finest), as an :class:`xarray.Dataset`.  `recovery`:
+    how the fillet stresses are recovered (``"nodal"``, the run's, or ``"membrane"``,
+    :mod:`cranktrain.flex.surface_stress`), stated in the attribute ``recovery``.
 
     Variables: ``scf`` (level, throw, factor); ``error`` (absolute, at `at`),
     ``relative_error``, ``gci`` (the finest level's band), ``order`` (observed),
@@ -88,7 +96,7 @@ def fillet_convergence(
     names = [n for kind in KIND_FACTORS.values() for n in kind]
     results = []
     for f in progress(levels, desc="fillet refinement", total=len(levels), quiet=quiet):
-        results.append(scf_engine(engine, size=size, fillet_size_factor=f))
+        results.append(scf_engine(engine, size=size, fillet_size_factor=f, recovery=recovery))
     throws = [r.throw for r in results[0]]
     scf = np.array([[[bay.factor(n) for n in names] for bay in bays] for bays in results])
     sizes = list(levels)
@@ -113,6 +121,7 @@ def fillet_convergence(
         refinement_ratio=RATIO,
         formal_order=2.0,
         assessed_fillet_size_factor=levels[level],
+        recovery=recovery,
     )
     dims = ("throw", "factor")
     return xr.Dataset(

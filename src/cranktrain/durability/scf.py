@@ -251,6 +251,7 @@ def scf_engine(
     throw: int | None = None,
     size: float | None = None,
     fillet_size_factor: float | None = None,
+    recovery: str = "nodal",
     progress=None,
 ) -> list[ThrowSCF]:
     """FE and empirical SCFs of the throws of `engine` (every throw, or throw number `throw`).
@@ -268,6 +269,8 @@ def scf_engine(
     fillet_size_factor : float, optional
         Element size in the fillets as a fraction of the fillet radius; default
         :data:`FILLET_SIZE_FACTOR` (the guidance recommends at most 1/4, §2.1).
+    recovery : {"nodal", "membrane"}
+        Recovery of the fillet surface stress (:func:`cranktrain.flex.scf_load_cases.solve_load_cases`).
     progress : callable, optional
         ``progress(message)`` before each bay is meshed.
 
@@ -320,7 +323,7 @@ def scf_engine(
                 progress(f"bay of throw(s) {', '.join(map(str, bay.throw_numbers))}")
             t0 = time.perf_counter()
             mesh = mesh_crankshaft(local, size=h, fillet_size_factor=factor)
-            cases = solve_load_cases(mesh, local, E, nu)
+            cases = solve_load_cases(mesh, local, E, nu, recovery)
             dims = {
                 k: _dimensions(geometry, bay.throws[k], journals) for k in range(len(bay.throws))
             }

@@ -158,6 +158,7 @@ def solve_load_cases(
     geometry: CrankshaftGeometry,
     youngs_modulus: float,
     poisson_ratio: float,
+    recovery: str = "nodal",
 ) -> BayLoadCases:
     """Solve the guidance's unit load cases on the mesh of one bay (module docstring).
 
@@ -170,6 +171,10 @@ def solve_load_cases(
         The bay's geometry (throw angles and pin positions).
     youngs_modulus, poisson_ratio : float
         Isotropic material [Pa], [-].
+    recovery : {"nodal", "membrane"}
+        How the fillet nodes' stresses are recovered: nodal averaging
+        (:func:`cranktrain.flex.stress.nodal_stress`) or the membrane coating
+        (:func:`cranktrain.flex.surface_stress.membrane_stress`).
 
     Returns
     -------
@@ -233,6 +238,11 @@ def solve_load_cases(
     u = np.asarray(T @ x)
     sets = fillet_sets(mesh, geometry)
     ids = np.unique(np.concatenate(list(sets.values())))
-    stress_all = nodal_stress(mesh.nodes, mesh.cells, u, youngs_modulus, poisson_ratio, ids)
+    if recovery == "membrane":
+        from cranktrain.flex.surface_stress import membrane_stress
+
+        stress_all = membrane_stress(mesh.nodes, mesh.cells, u, youngs_modulus, poisson_ratio, ids)
+    else:
+        stress_all = nodal_stress(mesh.nodes, mesh.cells, u, youngs_modulus, poisson_ratio, ids)
     stress = {name: stress_all[np.searchsorted(ids, nodes)] for name, nodes in sets.items()}
     return BayLoadCases(mesh, tuple(cases), u, sets, stress, ends, shear_point)

@@ -73,7 +73,7 @@ def boundary_faces(cells: np.ndarray, node_set: np.ndarray, n_nodes: int) -> np.
     return faces[first[count == 1]]
 
 
-def _tri6(xi: float, eta: float):
+def tri6_shape(xi: float, eta: float):
     """Shape functions of the 6-node triangle and their ξ, η derivatives, each (6,)."""
     l0, l1, l2 = 1.0 - xi - eta, xi, eta
     n = np.array(
@@ -118,7 +118,7 @@ def face_quadrature(
     X = np.asarray(nodes, dtype=float)[faces]  # (F, 6, 3)
     points, shapes, areas = [], [], []
     for xi, eta, w in QUADRATURE:
-        n, dxi, deta = _tri6(xi, eta)
+        n, dxi, deta = tri6_shape(xi, eta)
         x = np.einsum("a,fai->fi", n, X)
         a = 0.5 * w * np.cross(np.einsum("a,fai->fi", dxi, X), np.einsum("a,fai->fi", deta, X))
         sign = np.sign(np.einsum("fi,fi->f", a, outward(x)))
