@@ -140,12 +140,7 @@ def run(args) -> int:
     crank_angle_grid(engine, args.resolution, "--resolution")  # refused before any work
     speeds = speeds_from_args(args)
     speeds = sorted(engine.operating.speed_grid() if speeds is None else speeds)
-    body = None
-    if args.rbody:
-        from cranktrain.flex.reduction.rbody_file import read_reduced_body
-
-        body = read_reduced_body(args.rbody)
-    model = _checked_model(engine, body, args.rbody)
+    body, model = _body_and_model(engine, args.rbody)
     if not args.quiet:  # after every input is checked: a refusal stays one line
         import sys
 
@@ -247,12 +242,7 @@ def _run_up(args) -> int:
     engine = load_engine(args.engine)
     crank_angle_grid(engine, args.resolution, "--resolution")
     _check_misfire(engine, args.misfire)
-    body = None
-    if args.rbody:
-        from cranktrain.flex.reduction.rbody_file import read_reduced_body
-
-        body = read_reduced_body(args.rbody)
-    model = _checked_model(engine, body, args.rbody)
+    body, model = _body_and_model(engine, args.rbody)
     if args.section is not None:
         links = model.link_names
         if args.section not in links:
@@ -295,14 +285,20 @@ def _run_up(args) -> int:
     return 0
 
 
-def _checked_model(engine, body, path):
-    """The torsion model of `engine` (on the reduced `body` if given), built once before any
-    work, so a bad model is refused in one line, naming ``--rbody`` when the body does not fit."""
+def _body_and_model(engine, path):
+    """The reduced body of ``--rbody`` `path` (None without one) and the torsion model of
+    `engine` on it, built once before any work, so a bad model is refused in one line, naming
+    ``--rbody`` when the body does not fit."""
     from cranktrain.dynamics.torsion.analysis import engine_torsion_model
     from cranktrain.errors import SolverError
 
+    body = None
+    if path:
+        from cranktrain.flex.reduction.rbody_file import read_reduced_body
+
+        body = read_reduced_body(path)
     try:
-        return engine_torsion_model(engine, body)
+        return body, engine_torsion_model(engine, body)
     except SolverError as exc:
         if body is None:
             raise

@@ -8,6 +8,7 @@ factors themselves: :mod:`cranktrain.durability.scf`.
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 
 import numpy as np
 
@@ -26,20 +27,10 @@ FORMAT = "cranktrain-scf 2"
 #: Format 1 had no bores: its bay models were solid, so it is read with bores of zero.
 FORMAT_1 = "cranktrain-scf 1"
 
-#: Dimensions stored in ``scf.nc`` to recognise the geometry it was computed for.
-DIMENSIONS = (
-    "crankpin_diameter",
-    "crankpin_fillet_radius",
-    "journal_diameter",
-    "journal_fillet_radius",
-    "web_thickness",
-    "web_width",
-    "crank_radius",
-    "crankpin_bore",
-    "journal_bore",
-    "crankpin_recess",
-    "journal_recess",
-)
+#: Dimensions stored in ``scf.nc`` to recognise the geometry it was computed for: the throw's
+#: (:class:`~cranktrain.durability.m53.CrankThrow`) but its oil bore, whose factors stay the
+#: empirical ones (the FE guidance does not cover oil bores).
+DIMENSIONS = tuple(f.name for f in fields(CrankThrow) if f.name != "oil_bore_diameter")
 #: The dimensions of format 1.
 _BORES = ("crankpin_bore", "journal_bore")
 _FORMAT_1_DIMENSIONS = tuple(d for d in DIMENSIONS if d not in _BORES)
